@@ -1,0 +1,20 @@
+"""The ``pianofinger`` command line: a click group of thin commands over the library."""
+
+from __future__ import annotations
+
+import click
+
+from pianofinger import __version__
+
+from .touches import touches
+
+
+@click.group(context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(__version__, prog_name="pianofinger")
+def main() -> None:
+    """Decide a finger for every note of a piano score, with a kinematic hand (after J. Kim)."""
+
+
+main.add_command(touches)
+
+__all__ = ["main"]

@@ -1,0 +1,71 @@
+"""Shared options and the one place where library errors become CLI errors."""
+
+from __future__ import annotations
+
+import contextlib
+import logging
+import sys
+
+import click
+
+from pianofinger.errors import PianofingerError
+
+
+class _StderrWarnings(logging.Handler):
+    """Print the library's warnings as ``Warning: ...`` lines on stderr."""
+
+    def emit(self, record: logging.LogRecord) -> None:
+        click.echo(f"Warning: {record.getMessage()}", err=True)
+
+
+def setup_logging(quiet: bool = False) -> None:
+    """Route pianofinger's log warnings to stderr (nothing when ``quiet``)."""
+    logger = logging.getLogger("pianofinger")
+    for handler in list(logger.handlers):
+        if isinstance(handler, _StderrWarnings):
+            logger.removeHandler(handler)
+    if not quiet:
+        handler = _StderrWarnings(level=logging.WARNING)
+        logger.addHandler(handler)
+    logger.setLevel(logging.WARNING)
+    logger.propagate = False
+
+
+@contextlib.contextmanager
+def user_errors():
+    """Turn :class:`PianofingerError` into click's one-line ``Error:`` and exit 1."""
+    try:
+        yield
+    except PianofingerError as err:
+        raise click.ClickException(str(err)) from None
+
+
+def show_progress() -> bool:
+    """True when progress output makes sense (stderr is a terminal)."""
+    return sys.stderr.isatty()
+
+
+def score_options(func):
+    """Add ``--format`` and ``--tempo`` (how to read the score) to a command."""
+    func = click.option(
+        "--tempo",
+        type=click.FloatRange(min=1.0, max=1000.0),
+        default=None,
+        metavar="QPM",
+        help="Quarter notes per minute, overriding every tempo in the file.",
+    )(func)
+    func = click.option(
+        "--format",
+        "format_",
+        type=click.Choice(["musicxml", "midi", "pig"]),
+        default=None,
+        help="Reader to use instead of the one chosen by the file's suffix.",
+    )(func)
+    func = click.option(
+        "--split",
+        type=click.IntRange(21, 108),
+        default=None,
+        metavar="PITCH",
+        help="MIDI: key number from which notes go to the right hand.",
+    )(func)
+    return func
