@@ -1,0 +1,83 @@
+"""Touch properties derived from onset and release times, shared by the MIDI and PIG readers.
+
+Files that carry only timing (MIDI, PIG) say nothing about slurs or staccato
+dots, so a touch's liaison (Kim, Sec. 3) is read from how it joins the next
+onset of the same hand:
+
+- legato, ``LIAISON_SLUR`` (1.0): the touch is held until at least
+  ``LEGATO_GAP_S`` (10 ms) before the next onset, or overlaps it;
+- staccato, ``LIAISON_STACCATO`` (0.0): it sounds for less than
+  ``STACCATO_FRACTION`` (half) of the time to the next onset;
+- otherwise, and for the last onset group of the hand, ``LIAISON_NORMAL`` (0.5).
+
+"The next onset" is the first onset of the next onset group
+(:func:`pianofinger.timeline.group_onsets`), so notes of one chord never count
+as each other's successors.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from pianofinger.timeline import group_onsets
+from pianofinger.touches import LIAISON_NORMAL, LIAISON_SLUR, LIAISON_STACCATO
+
+#: A release at most this long (seconds) before the next onset still counts as legato.
+#: Synthesised playback (PIG) leaves gaps just under 10 ms between slurred notes.
+LEGATO_GAP_S = 0.010
+
+#: A touch sounding less than this fraction of the time to the next onset is staccato.
+STACCATO_FRACTION = 0.5
+
+#: Duration (seconds) given to notes whose release is not after their onset.
+MIN_DURATION_S = 0.010
+
+
+def liaisons_from_timing(starts, ends) -> np.ndarray:
+    """Return the liaison of each touch of one hand from its timing.
+
+    Parameters
+    ----------
+    starts, ends : array-like, shape (n,)
+        Onsets and releases in seconds, in any order.
+
+    Returns
+    -------
+    ndarray, shape (n,)
+        Liaison in {0.0, 0.5, 1.0} for each touch, in the input order.
+    """
+    starts = np.asarray(starts, dtype=float)
+    ends = np.asarray(ends, dtype=float)
+    order = np.argsort(starts, kind="stable")
+    groups = group_onsets(starts[order].tolist())
+    next_onset = np.full(len(starts), np.nan)
+    for this, following in zip(groups, groups[1:], strict=False):
+        next_onset[order[this]] = starts[order[following[0]]]
+    liaison = np.full(len(starts), LIAISON_NORMAL)
+    has_next = ~np.isnan(next_onset)
+    legato = has_next & (ends >= next_onset - LEGATO_GAP_S)
+    staccato = has_next & ~legato & (ends - starts < STACCATO_FRACTION * (next_onset - starts))
+    liaison[legato] = LIAISON_SLUR
+    liaison[staccato] = LIAISON_STACCATO
+    return liaison
+
+
+def lengthen_empty(starts, ends) -> tuple[np.ndarray, int]:
+    """Give touches that end at or before their onset a duration of ``MIN_DURATION_S``.
+
+    Parameters
+    ----------
+    starts, ends : array-like, shape (n,)
+        Onsets and releases in seconds.
+
+    Returns
+    -------
+    ends : ndarray, shape (n,)
+        Releases in seconds, each after its onset.
+    count : int
+        Number of touches lengthened.
+    """
+    starts = np.asarray(starts, dtype=float)
+    ends = np.asarray(ends, dtype=float)
+    empty = ends <= starts
+    return np.where(empty, starts + MIN_DURATION_S, ends), int(empty.sum())
