@@ -1,0 +1,304 @@
+"""Forward and inverse kinematics of the hand's digits (compiled with numba).
+
+A wrist pose is ``(x, y, z, azimuth, pitch, roll)``: the wrist joint centre in
+the keyboard frame (m) and the hand's orientation ``Rz(azimuth) Rx(pitch)
+Ry(roll)`` (rad).  A digit's posture is its three effective DOFs ``q``
+(see :mod:`pianofinger.hand`).  Each digit is a chain of four points: its
+first joint (thumb CMC, finger MCP), the next two joints, and the fingertip.
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+from pianofinger.hand import HandModel
+
+#: Inverse kinematics converges when the fingertip is this close to its target (m).
+IK_TOLERANCE = 1e-6
+#: Newton-Raphson iterations before the inverse kinematics gives up.
+IK_MAX_ITERATIONS = 20
+
+_jit = numba.njit(cache=True, fastmath=False)
+
+
+@_jit
+def _turn_z(frame, angle, out):
+    """out = frame @ Rz(angle), by columns (no temporaries)."""
+    c, s = np.cos(angle), np.sin(angle)
+    for i in range(3):
+        a, b = frame[i, 0], frame[i, 1]
+        out[i, 0] = c * a + s * b
+        out[i, 1] = -s * a + c * b
+        out[i, 2] = frame[i, 2]
+
+
+@_jit
+def _turn_x(frame, angle, out):
+    """out = frame @ Rx(angle), by columns."""
+    c, s = np.cos(angle), np.sin(angle)
+    for i in range(3):
+        a, b = frame[i, 1], frame[i, 2]
+        out[i, 0] = frame[i, 0]
+        out[i, 1] = c * a + s * b
+        out[i, 2] = -s * a + c * b
+
+
+@_jit
+def wrist_rotation(wrist):
+    """Return the hand's orientation Rz(azimuth) Rx(pitch) Ry(roll), shape (3, 3), for a wrist pose (6,)."""
+    ca, sa = np.cos(wrist[3]), np.sin(wrist[3])
+    cp, sp = np.cos(wrist[4]), np.sin(wrist[4])
+    cr, sr = np.cos(wrist[5]), np.sin(wrist[5])
+    rz = np.array([[ca, -sa, 0.0], [sa, ca, 0.0], [0.0, 0.0, 1.0]])
+    rx = np.array([[1.0, 0.0, 0.0], [0.0, cp, -sp], [0.0, sp, cp]])
+    ry = np.array([[cr, 0.0, sr], [0.0, 1.0, 0.0], [-sr, 0.0, cr]])
+    return _matmul3(_matmul3(rz, rx), ry)
+
+
+@_jit
+def _matmul3(a, b):
+    """3x3 product without BLAS (whose call overhead dominates at this size)."""
+    out = np.empty((3, 3))
+    for i in range(3):
+        for j in range(3):
+            out[i, j] = a[i, 0] * b[0, j] + a[i, 1] * b[1, j] + a[i, 2] * b[2, j]
+    return out
+
+
+@_jit
+def _advance(point, frame, length, out):
+    """out = point + length * (y axis of frame)."""
+    for i in range(3):
+        out[i] = point[i] + length * frame[i, 1]
+
+
+@_jit
+def _chain(origin, frame, segments, couplings, thumb, q, points, frames):
+    """Fill ``points`` (4, 3) with the joint points of one digit and ``frames`` (6, 3, 3) with
+    its successive joint frames: base, after lateral, after first flexion, (thumb: after MCP
+    abduction), after second flexion, distal."""
+    frames[0] = frame
+    points[0] = origin
+    _turn_z(frames[0], q[0] if thumb else -q[0], frames[1])
+    _turn_x(frames[1], -q[1], frames[2])
+    _advance(points[0], frames[2], segments[0], points[1])
+    if thumb:
+        _turn_z(frames[2], couplings[2] * q[0], frames[3])
+        ratio = couplings[1]
+    else:
+        frames[3] = frames[2]
+        ratio = couplings[0]
+    _turn_x(frames[3], -q[2], frames[4])
+    _advance(points[1], frames[4], segments[1], points[2])
+    _turn_x(frames[4], -ratio * q[2], frames[5])
+    _advance(points[2], frames[5], segments[2], points[3])
+
+
+@_jit
+def _digit_base(wrist, rotation, base, base_rotation):
+    origin = np.empty(3)
+    for i in range(3):
+        origin[i] = wrist[i] + rotation[i, 0] * base[0] + rotation[i, 1] * base[1] + rotation[i, 2] * base[2]
+    return origin, _matmul3(rotation, base_rotation)
+
+
+@_jit
+def digit_pose(wrist, rotation, base, base_rotation, segments, couplings, thumb, q):
+    """Joint points (4, 3) of one digit in the keyboard frame, and the unit vector along its
+    distal phalanx toward the tip (3,)."""
+    points = np.empty((4, 3))
+    frames = np.empty((6, 3, 3))
+    origin, frame = _digit_base(wrist, rotation, base, base_rotation)
+    _chain(origin, frame, segments, couplings, thumb, q, points, frames)
+    return points, frames[5][:, 1].copy()
+
+
+@_jit
+def _cross_add(axis, point, tip, scale, jac, col):
+    """jac[:, col] += scale * axis x (tip - point)."""
+    dx, dy, dz = tip[0] - point[0], tip[1] - point[1], tip[2] - point[2]
+    jac[0, col] += scale * (axis[1] * dz - axis[2] * dy)
+    jac[1, col] += scale * (axis[2] * dx - axis[0] * dz)
+    jac[2, col] += scale * (axis[0] * dy - axis[1] * dx)
+
+
+@_jit
+def _jacobian(points, frames, couplings, thumb, jac):
+    tip = points[3]
+    jac[:, :] = 0.0
+    if thumb:
+        _cross_add(frames[0][:, 2], points[0], tip, 1.0, jac, 0)
+        _cross_add(frames[2][:, 2], points[1], tip, couplings[2], jac, 0)
+        _cross_add(frames[1][:, 0], points[0], tip, -1.0, jac, 1)
+        axis = frames[3][:, 0]
+        _cross_add(axis, points[1], tip, -1.0, jac, 2)
+        _cross_add(axis, points[2], tip, -couplings[1], jac, 2)
+    else:
+        _cross_add(frames[0][:, 2], points[0], tip, -1.0, jac, 0)
+        axis = frames[1][:, 0]
+        _cross_add(axis, points[0], tip, -1.0, jac, 1)
+        _cross_add(axis, points[1], tip, -1.0, jac, 2)
+        _cross_add(axis, points[2], tip, -couplings[0], jac, 2)
+
+
+@_jit
+def digit_jacobian(wrist, rotation, base, base_rotation, segments, couplings, thumb, q):
+    """Fingertip (3,) and its Jacobian (3, 3) with respect to the digit's effective DOFs."""
+    points = np.empty((4, 3))
+    frames = np.empty((6, 3, 3))
+    origin, frame = _digit_base(wrist, rotation, base, base_rotation)
+    _chain(origin, frame, segments, couplings, thumb, q, points, frames)
+    jac = np.empty((3, 3))
+    _jacobian(points, frames, couplings, thumb, jac)
+    return points[3].copy(), jac
+
+
+@_jit
+def _damped_step(jac, error, free, step):
+    """Solve (Jf^T Jf + eps I) step = Jf^T error over the free columns (3x3, closed form)."""
+    a = np.empty((3, 3))
+    b = np.empty(3)
+    for i in range(3):
+        for j in range(3):
+            if free[i] and free[j]:
+                a[i, j] = jac[0, i] * jac[0, j] + jac[1, i] * jac[1, j] + jac[2, i] * jac[2, j]
+            else:
+                a[i, j] = 0.0
+        a[i, i] += 1e-8 if free[i] else 1.0
+        b[i] = (jac[0, i] * error[0] + jac[1, i] * error[1] + jac[2, i] * error[2]) if free[i] else 0.0
+    c00 = a[1, 1] * a[2, 2] - a[1, 2] * a[2, 1]
+    c01 = a[1, 2] * a[2, 0] - a[1, 0] * a[2, 2]
+    c02 = a[1, 0] * a[2, 1] - a[1, 1] * a[2, 0]
+    det = a[0, 0] * c00 + a[0, 1] * c01 + a[0, 2] * c02
+    inv = 1.0 / det
+    step[0] = inv * (c00 * b[0] + (a[0, 2] * a[2, 1] - a[0, 1] * a[2, 2]) * b[1] + (a[0, 1] * a[1, 2] - a[0, 2] * a[1, 1]) * b[2])
+    step[1] = inv * (c01 * b[0] + (a[0, 0] * a[2, 2] - a[0, 2] * a[2, 0]) * b[1] + (a[0, 2] * a[1, 0] - a[0, 0] * a[1, 2]) * b[2])
+    step[2] = inv * (c02 * b[0] + (a[0, 1] * a[2, 0] - a[0, 0] * a[2, 1]) * b[1] + (a[0, 0] * a[1, 1] - a[0, 1] * a[1, 0]) * b[2])
+
+
+@_jit
+def solve_digit_ik(wrist, rotation, base, base_rotation, segments, couplings, thumb, limits, target, q0):
+    """Place one fingertip on ``target`` by Newton-Raphson on the 3x3 system, within joint limits.
+
+    Each step solves J dq = e (lightly damped against singularities) for the
+    joints that are free; a joint at a limit that the step would push further
+    is held there and the system solved again for the others (an active set).
+    Starts from ``q0`` (the previous solution).
+
+    Returns
+    -------
+    q : ndarray, shape (3,)
+        Effective DOFs (rad), always within ``limits``.
+    residual : float
+        Remaining distance from the tip to the target (m); the solve failed
+        when it exceeds the caller's tolerance.
+    points : ndarray, shape (4, 3)
+        The digit's joint points at ``q``.
+    direction : ndarray, shape (3,)
+        Unit vector along the distal phalanx.
+    """
+    origin, frame = _digit_base(wrist, rotation, base, base_rotation)
+    q = np.empty(3)
+    for i in range(3):
+        q[i] = min(max(q0[i], limits[i, 0]), limits[i, 1])
+    points = np.empty((4, 3))
+    frames = np.empty((6, 3, 3))
+    jac = np.empty((3, 3))
+    error = np.empty(3)
+    step = np.empty(3)
+    free = np.empty(3, dtype=np.bool_)
+    for _ in range(IK_MAX_ITERATIONS):
+        _chain(origin, frame, segments, couplings, thumb, q, points, frames)
+        for i in range(3):
+            error[i] = target[i] - points[3, i]
+        residual = np.sqrt(error[0] ** 2 + error[1] ** 2 + error[2] ** 2)
+        if residual < IK_TOLERANCE:
+            return q, residual, points, frames[5][:, 1].copy()
+        _jacobian(points, frames, couplings, thumb, jac)
+        free[:] = True
+        for _attempt in range(3):
+            _damped_step(jac, error, free, step)
+            blocked = False
+            for i in range(3):
+                if free[i] and ((q[i] <= limits[i, 0] and step[i] < 0) or (q[i] >= limits[i, 1] and step[i] > 0)):
+                    free[i] = False
+                    blocked = True
+            if not blocked:
+                break
+        norm = np.sqrt(step[0] ** 2 + step[1] ** 2 + step[2] ** 2)
+        scale = 0.5 / norm if norm > 0.5 else 1.0
+        moved = 0.0
+        for i in range(3):
+            new = min(max(q[i] + scale * step[i], limits[i, 0]), limits[i, 1])
+            moved += (new - q[i]) ** 2
+            q[i] = new
+        if moved < 1e-24:
+            break
+    _chain(origin, frame, segments, couplings, thumb, q, points, frames)
+    for i in range(3):
+        error[i] = target[i] - points[3, i]
+    return q, np.sqrt(error[0] ** 2 + error[1] ** 2 + error[2] ** 2), points, frames[5][:, 1].copy()
+
+
+@_jit
+def hand_points(wrist, bases, base_rotations, segments, couplings, postures):
+    """Joint points of all five digits in the keyboard frame, shape (5, 4, 3)."""
+    rotation = wrist_rotation(wrist)
+    out = np.empty((5, 4, 3))
+    for digit in range(5):
+        out[digit], _ = digit_pose(
+            wrist, rotation, bases[digit], base_rotations[digit], segments[digit], couplings, digit == 0, postures[digit]
+        )
+    return out
+
+
+def digit_chain(model: HandModel, digit: int, q, wrist=None) -> np.ndarray:
+    """Joint points of digit ``digit`` (0 thumb ... 4 little), shape (4, 3), in metres.
+
+    With ``wrist`` None the points are in the hand frame, else in the keyboard frame.
+    """
+    wrist = np.zeros(6) if wrist is None else np.asarray(wrist, dtype=float)
+    points, _ = digit_pose(
+        wrist,
+        wrist_rotation(wrist),
+        model.bases[digit],
+        model.base_rotations[digit],
+        model.segments[digit],
+        model.couplings,
+        digit == 0,
+        np.asarray(q, dtype=float),
+    )
+    return points
+
+
+def fingertips_from_pose(model: HandModel, wrist, postures) -> np.ndarray:
+    """Fingertip positions of all digits in the keyboard frame, shape (5, 3), metres."""
+    points = hand_points(
+        np.asarray(wrist, dtype=float),
+        model.bases,
+        model.base_rotations,
+        model.segments,
+        model.couplings,
+        np.asarray(postures, dtype=float),
+    )
+    return points[:, 3, :].copy()
+
+
+def joint_angles_from_target(model: HandModel, digit: int, wrist, target, q0=None):
+    """Inverse kinematics of one digit: ``(q, residual)`` in rad and m, see :func:`solve_digit_ik`."""
+    wrist = np.asarray(wrist, dtype=float)
+    q0 = model.neutral[digit] if q0 is None else np.asarray(q0, dtype=float)
+    q, residual, _, _ = solve_digit_ik(
+        wrist,
+        wrist_rotation(wrist),
+        model.bases[digit],
+        model.base_rotations[digit],
+        model.segments[digit],
+        model.couplings,
+        digit == 0,
+        model.limits[digit],
+        np.asarray(target, dtype=float),
+        q0,
+    )
+    return q, residual

@@ -1,0 +1,103 @@
+"""The pose cost G as a function of the pose unknowns: what Powell's method minimises.
+
+The unknowns are the wrist pose S_W (x, y, z in m; azimuth, pitch, roll in
+rad), the joints shared by the idle fingers 2-5 and those of an idle thumb:
+``N_VARIABLES`` in all, of which the solver frees those that are in use.
+``args`` is the tuple built by :meth:`pianofinger.evaluator.pose.PoseSolver.solve`:
+(full, free, bases, base_rotations, segments, couplings, limits, nonidle,
+touching, hard, targets, q_start, neutral, weights, orientation weights,
+weak-finger penalties, tip clearance, key clearance, anchor, anchor_rate).
+
+When ``anchor_rate`` (1/s) is positive, G also counts the hand-motion term
+for moving the wrist from the pose ``anchor`` of the previous frame, which
+keeps the animated wrist continuous when the set of touching fingers changes.
+
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+from pianofinger.evaluator.costs import COST_TERMS, N_POSE_TERMS, term_kernel
+from pianofinger.evaluator.kinematics import digit_pose, solve_digit_ik, wrist_rotation
+
+#: Number of unknowns before sharing: wrist 6, idle fingers 2-5 (shared) 3, idle thumb 3.
+N_VARIABLES = 12
+#: Lever (m) at which wrist rotations count as displacement in the hand-motion term.
+WRIST_LEVER = 0.05
+HAND_MOTION = COST_TERMS["hand_motion"].index
+
+
+@numba.njit(cache=True)
+def expand(reduced, full, free):
+    """Full variables (12,) from the free ones: ``full`` with ``reduced`` at indices ``free``."""
+    z = full.copy()
+    for i in range(free.size):
+        z[free[i]] = reduced[i]
+    return z
+
+
+@numba.njit(cache=True)
+def _posture(z, args):
+    """Postures, IK residuals, points and tip directions of the hand for full variables z.
+
+    Non-idle digits are solved by IK from the warm start ``q_start`` every
+    time, so G is a pure function of z.
+    """
+    (_, _, bases, rotations, segments, couplings, limits, nonidle, _, _, targets, q_start, _, _, _, _, _, _, _, _) = args
+    wrist = z[:6]
+    rotation = wrist_rotation(wrist)
+    postures = np.empty((5, 3))
+    residuals = np.zeros(5)
+    points = np.empty((5, 4, 3))
+    tip_dirs = np.empty((5, 3))
+    for d in range(5):
+        thumb = d == 0
+        if nonidle[d]:
+            q, res, pts, direction = solve_digit_ik(
+                wrist, rotation, bases[d], rotations[d], segments[d], couplings, thumb, limits[d], targets[d], q_start[d]
+            )
+            residuals[d] = res
+        else:
+            q = z[9:12] if thumb else z[6:9]
+            pts, direction = digit_pose(wrist, rotation, bases[d], rotations[d], segments[d], couplings, thumb, q)
+        postures[d] = q
+        points[d] = pts
+        tip_dirs[d] = direction
+    return postures, residuals, points, tip_dirs
+
+
+@numba.njit(cache=True)
+def pose_terms(z, args):
+    """Raw cost terms, postures, IK residuals and joint points for full variables z."""
+    (_, _, _, _, _, _, _, nonidle, touching, hard, _, _, neutral, _, orient_w, weak_w, tip_clear, key_clear, _, _) = args
+    postures, residuals, points, tip_dirs = _posture(z, args)
+    terms = term_kernel(
+        points, tip_dirs, touching, nonidle, hard, z[:6], postures, neutral, residuals, orient_w, weak_w, tip_clear, key_clear
+    )
+    return terms, postures, residuals, points
+
+
+@numba.njit(cache=True)
+def pose_objective(reduced, args):
+    """G for the free variables ``reduced`` (the function Powell minimises)."""
+    z = expand(reduced, args[0], args[1])
+    terms, _, _, _ = pose_terms(z, args)
+    weights = args[13]
+    cost = np.dot(weights[:N_POSE_TERMS], terms)
+    if args[19] > 0.0:
+        cost += weights[HAND_MOTION] * args[19] * wrist_displacement(z[:6], args[18])
+    return cost
+
+
+@numba.njit(cache=True)
+def wrist_displacement(wrist, previous):
+    """Squared displacement (m^2) of the wrist between two poses; angles count at a lever of
+    WRIST_LEVER metres."""
+    total = 0.0
+    for i in range(3):
+        total += (wrist[i] - previous[i]) ** 2
+    for i in range(3, 6):
+        total += (WRIST_LEVER * (wrist[i] - previous[i])) ** 2
+    return total

@@ -1,0 +1,136 @@
+"""Every tunable number of the model, in one documented object loadable from TOML."""
+
+from __future__ import annotations
+
+import dataclasses
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from pianofinger.errors import ParameterError, located
+
+
+def _five(*values: float) -> tuple[float, ...]:
+    return tuple(float(v) for v in values)
+
+
+@dataclass(frozen=True)
+class ModelParams:
+    """Parameters of the finger states, the fingertip paths and the pose cost.
+
+    Times in seconds, lengths in metres, speeds in m/s.  Per-finger tuples run
+    thumb first.  Cost weights are keyed by the names in
+    :data:`pianofinger.evaluator.costs.COST_TERMS` (see docs/cost-terms.md).
+    """
+
+    #: Fingertip speed in prefly (m/s): prefly starts when the time left times
+    #: this speed just covers the distance to the key (Kim, Table 1).
+    tip_speed: float = 0.35
+    #: Fastest flight we accept (m/s); a finger that would need more cannot make it.
+    max_tip_speed: float = 2.5
+    #: Push duration = push_constant / intensity (s).  0.0236 s = 3.0 s in MIDI
+    #: velocity units / 127 gives 25-150 ms over the dynamic range (reference sheet, sec. 5).
+    push_constant: float = 0.0236
+    #: Postfly duration (s), "rather short" (Kim, Sec. 3).
+    postfly_duration: float = 0.03
+    #: Fingertip rise during postfly (m).
+    postfly_height: float = 0.008
+    #: Height of the prefly parabola above the straight line (m), and when the
+    #: flying finger crosses another finger (Kim: "higher when it crosses").
+    fly_height: float = 0.012
+    cross_fly_height: float = 0.025
+    #: Where along the key (y, m) each finger strikes a white / a black key: the
+    #: thumb nearer the front, the long fingers further in.  All lie on the key
+    #: top with > 1 mm to spare.
+    white_contact_y: tuple[float, ...] = _five(0.022, 0.040, 0.044, 0.040, 0.032)
+    black_contact_y: tuple[float, ...] = _five(0.066, 0.080, 0.084, 0.080, 0.074)
+    #: Sound-quality weight w_f of each finger (Kim 4.1.3: w_1, w_5 low).
+    orientation_weights: tuple[float, ...] = _five(0.3, 1.0, 1.0, 1.0, 0.3)
+    #: Penalty per second of use of each finger (Kim 4.1.1: the weak fingers 4, 5).
+    weak_finger_penalty: tuple[float, ...] = _five(0.0, 0.0, 0.0, 1.0, 1.5)
+    #: Distance (m) below which two fingertips repel (about two fingertip radii).
+    tip_clearance: float = 0.018
+    #: Height (m) above the key surface below which an idle fingertip is repelled.
+    key_clearance: float = 0.012
+    #: Bounds of the wrist relative to the keys it plays: height above the white
+    #: key tops (m), distance behind the front edge (m, y is negative), and
+    #: azimuth / pitch / roll (rad).
+    wrist_height: tuple[float, float] = (0.0, 0.12)
+    wrist_y: tuple[float, float] = (-0.22, 0.0)
+    wrist_azimuth: tuple[float, float] = (-0.7, 0.7)
+    wrist_pitch: tuple[float, float] = (-0.6, 0.5)
+    wrist_roll: tuple[float, float] = (-0.6, 0.6)
+    #: Powell stopping tolerance on the relative cost change, and iteration cap.
+    pose_ftol: float = 1e-4
+    pose_max_iterations: int = 40
+    #: Largest remaining IK error (m) at the optimum for a pose to be feasible.
+    reach_tolerance: float = 5e-4
+    #: Cost weights by term name; missing names take the table's default.
+    weights: dict[str, float] = field(default_factory=dict)
+
+    def weight(self, name: str) -> float:
+        """Weight of cost term ``name`` (the table's default unless overridden)."""
+        from pianofinger.evaluator.costs import COST_TERMS
+
+        return float(self.weights.get(name, COST_TERMS[name].default_weight))
+
+
+DEFAULT_PARAMS = ModelParams()
+
+
+def load_params(path) -> ModelParams:
+    """Read a TOML file of parameters; keys are the field names of :class:`ModelParams`.
+
+    Cost weights go in a ``[weights]`` table.  Unknown keys are an error.
+
+    Raises
+    ------
+    ParameterError
+        If the file is unreadable, not TOML, or names unknown parameters.
+    """
+    from pianofinger.evaluator.costs import COST_TERMS
+
+    path = Path(path)
+    try:
+        data = tomllib.loads(path.read_text(encoding="utf-8"))
+    except OSError as err:
+        raise ParameterError(located(path, f"cannot read parameters ({err.strerror})")) from None
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as err:
+        raise ParameterError(located(path, f"not a TOML file ({err})")) from None
+    names = {f.name: f for f in dataclasses.fields(ModelParams)}
+    unknown = sorted(set(data) - set(names))
+    if unknown:
+        raise ParameterError(located(path, f"unknown parameters: {', '.join(unknown)}"))
+    weights = data.pop("weights", {})
+    bad = sorted(set(weights) - set(COST_TERMS))
+    if bad:
+        raise ParameterError(located(path, f"unknown cost terms: {', '.join(bad)}"))
+    values = {}
+    for name, value in data.items():
+        default = getattr(DEFAULT_PARAMS, name)
+        if isinstance(default, tuple):
+            if not isinstance(value, list) or len(value) != len(default):
+                raise ParameterError(located(path, f"{name}: expected a list of {len(default)} numbers"))
+            value = tuple(float(v) for v in value)
+        elif isinstance(default, (int, float)) and not isinstance(value, (int, float)):
+            raise ParameterError(located(path, f"{name}: expected a number, got {value!r}"))
+        values[name] = type(default)(value) if not isinstance(default, tuple) else value
+    return ModelParams(**values, weights={k: float(v) for k, v in weights.items()})
+
+
+def params_to_toml(params: ModelParams) -> str:
+    """Return ``params`` as TOML text that :func:`load_params` reads back."""
+    from pianofinger.evaluator.costs import COST_TERMS
+
+    lines = []
+    for f in dataclasses.fields(ModelParams):
+        if f.name == "weights":
+            continue
+        value = getattr(params, f.name)
+        if isinstance(value, tuple):
+            lines.append(f"{f.name} = [{', '.join(repr(float(v)) for v in value)}]")
+        else:
+            lines.append(f"{f.name} = {value!r}")
+    lines.append("\n[weights]")
+    lines += [f"{name} = {params.weight(name)!r}" for name in COST_TERMS]
+    return "\n".join(lines) + "\n"

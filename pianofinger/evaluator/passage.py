@@ -1,0 +1,267 @@
+"""The cost of a passage, built onset group by onset group: the evaluation the search extends.
+
+The cost of a fingering is the time integral of the minimised G.  We sample G
+at the instants that matter: for the stretch between two onsets T_k and
+T_k+1, when the fingers of group k have reached key bottom (sound-generate),
+standing for the stretch, and, when the keys of group k are still rising as
+those of group k+1 go down, the middle of that overlap, standing for the
+overlap.  The last group is sampled once, for the time until its keys are
+released.  Extending a state by one group needs only the
+hand's state at the end of its prefix (each finger's latest touch plan), so
+the search pays for the new stretch alone.
+
+Pose solutions are cached by their contact configuration (which digits are on
+or flying to which points, rounded to :data:`TARGET_GRID`), and start from a
+relaxed hand over the targets, so equal configurations cost the same wherever
+they occur.  The left hand plays on the mirrored keyboard with the right-hand
+model.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from pianofinger.evaluator.costs import COST_TERMS, N_POSE_TERMS
+from pianofinger.evaluator.objective import wrist_displacement
+from pianofinger.evaluator.params import ModelParams
+from pianofinger.evaluator.pose import PoseSolution, PoseSolver
+from pianofinger.evaluator.states import IDLE, PUSH, SOUND, TOUCH_STATES, InfeasibleTouch, TouchPlan, plan_touch
+from pianofinger.hand import HandModel
+from pianofinger.timeline import group_members
+from pianofinger.touches import Hand, Touch, pitch_name
+
+#: Grid (m) to which fingertip targets are rounded for solving and caching poses.
+TARGET_GRID = 2.5e-4
+
+
+@dataclass(frozen=True, slots=True)
+class HandState:
+    """The hand after the first ``groups`` onset groups.
+
+    ``plans`` holds each finger's latest touch plan; ``last_sample`` the time (s)
+    and wrist pose (6,) of the last sampled instant, for the hand-motion term.
+    """
+
+    groups: int
+    plans: tuple[TouchPlan | None, ...]
+    last_sample: tuple[float, np.ndarray] | None = None
+
+
+@dataclass(frozen=True, slots=True)
+class Step:
+    """Result of extending a state by one group (or of finishing the passage).
+
+    ``cost`` is the integral of G over the new stretch; ``terms`` the weighted
+    integral of each term; ``reason`` says why the extension is infeasible
+    (then ``state`` is None and ``cost`` infinite); ``samples`` the sampled
+    (time, G) pairs; ``plans`` the touch plans of the stretch as they now stand
+    (earlier touches may have had their release moved).
+    """
+
+    state: HandState | None
+    cost: float
+    terms: np.ndarray
+    reason: str | None = None
+    samples: tuple[tuple[float, float], ...] = ()
+    plans: tuple[TouchPlan, ...] = ()
+
+
+@dataclass(frozen=True, slots=True)
+class Configuration:
+    """What the pose optimisation is given at one instant: targets of the non-idle digits."""
+
+    targets: np.ndarray
+    nonidle: np.ndarray
+    touching: np.ndarray
+    hard: np.ndarray
+    states: tuple[int, ...]
+
+    def key(self) -> tuple:
+        """Hashable identity for the pose cache."""
+        cells = np.round(self.targets / TARGET_GRID).astype(np.int64)
+        return tuple(
+            (d, int(self.touching[d]) + int(self.hard[d]), tuple(cells[d])) for d in range(5) if self.nonidle[d]
+        )
+
+
+def configuration_at(t: float, plans, rounded: bool = True) -> Configuration:
+    """The non-idle digits, their states and fingertip targets at time ``t`` (s)."""
+    targets = np.zeros((5, 3))
+    states = [IDLE] * 5
+    for plan in plans:
+        state = plan.state_at(t)
+        if state == IDLE:
+            continue
+        digit = plan.finger - 1
+        if states[digit] != IDLE:
+            continue  # the earlier plan still holds the finger
+        states[digit] = state
+        targets[digit] = plan.tip_at(t)
+    if rounded:
+        targets = np.round(targets / TARGET_GRID) * TARGET_GRID
+    nonidle = np.array([s != IDLE for s in states])
+    touching = np.array([s in TOUCH_STATES for s in states])
+    hard = np.array([s in (PUSH, SOUND) for s in states])
+    return Configuration(targets, nonidle, touching, hard, tuple(states))
+
+
+class PassageEvaluator:
+    """Incremental evaluation of fingerings of one hand's touches.
+
+    Parameters
+    ----------
+    touches : sequence of Touch
+        One hand's touches (``check_touches`` order).
+    hand : Hand
+        Which hand plays them (the left is mirrored).
+    model : HandModel
+    params : ModelParams
+    """
+
+    def __init__(self, touches, hand: Hand, model: HandModel, params: ModelParams):
+        self.hand = hand
+        self.mirrored = hand is Hand.LEFT
+        self.params = params
+        self.solver = PoseSolver(model, params)
+        self.groups: list[tuple[Touch, ...]] = group_members(touches)
+        self.onsets = [group[0].start for group in self.groups]
+        self.cache: dict[tuple, PoseSolution] = {}
+        self.solves = 0
+        self.lookups = 0
+
+    def start(self) -> HandState:
+        """The hand before its first touch."""
+        return HandState(groups=0, plans=(None,) * 5)
+
+    def pose(self, config: Configuration) -> PoseSolution:
+        """The optimised pose for a configuration, from the cache when seen before."""
+        self.lookups += 1
+        key = config.key()
+        solution = self.cache.get(key)
+        if solution is None:
+            solution = self.solver.solve(config.targets, config.nonidle, config.touching, config.hard)
+            self.cache[key] = solution
+            self.solves += 1
+        return solution
+
+    def extend(self, state: HandState, fingers) -> Step:
+        """Play the next onset group with ``fingers`` (one per touch, low to high pitch)."""
+        k = state.groups
+        group = self.groups[k]
+        if len(fingers) != len(group):
+            raise ValueError(f"Expected {len(group)} fingers for group {k}, got {len(fingers)}")
+        if len(set(fingers)) != len(fingers):
+            return _infeasible(f"one finger on two simultaneous keys at {_where(group[0])}")
+        plans = list(state.plans)
+        earliest = self.onsets[k - 1] if k > 0 else group[0].start - 1.0
+        held = [p for p in plans if p is not None and p.state_at(group[0].start) in TOUCH_STATES]
+        previous_plans = list(plans)
+        legato_lost = 0.0
+        try:
+            for touch, finger in zip(group, fingers):
+                crossing = _crosses(finger, touch.pitch, held, self.mirrored)
+                plan, changed = plan_touch(
+                    touch, finger, plans[finger - 1], earliest, crossing, self.params, self.mirrored
+                )
+                if changed is not None:
+                    old = previous_plans[finger - 1]
+                    legato_lost += old.liaison * (old.t_pull - changed.t_pull)
+                    previous_plans[finger - 1] = changed
+                plans[finger - 1] = plan
+        except InfeasibleTouch as err:
+            return _infeasible(f"{err} at {_where(group[0])}")
+        new_state = HandState(groups=k + 1, plans=tuple(plans))
+        if k == 0:
+            return Step(new_state, 0.0, np.zeros_like(self.solver.weights), plans=tuple(p for p in plans if p))
+        extra = np.zeros_like(self.solver.weights)
+        extra[COST_TERMS["legato_break"].index] = legato_lost
+        window = [p for p in previous_plans if p is not None] + [plans[f - 1] for f in fingers]
+        samples = self._stretch_samples(k, previous_plans)
+        return self._integrate(state, new_state, window, samples, group, extra)
+
+    def finish(self, state: HandState) -> Step:
+        """Integrate the last stretch: from the last onset until its keys are released."""
+        k = state.groups - 1
+        plans = [p for p in state.plans if p is not None]
+        last = [p for p in plans if p.index in self._indices(k)]
+        landed = max(p.t_sound for p in last)
+        released = max(t.end for t in self.groups[k])
+        samples = [(min(landed, released), released - self.onsets[k])]
+        return self._integrate(state, state, plans, samples, self.groups[k], np.zeros_like(self.solver.weights))
+
+    def _stretch_samples(self, k: int, previous_plans) -> list[tuple[float, float]]:
+        """Sampled instants (s) and their weights (s) for the stretch from onset k-1 to onset k.
+
+        One instant when group k-1 has reached key bottom stands for the
+        stretch less the overlap; one at the middle of the overlap, when the
+        keys of group k-1 rise while those of group k go down, for the overlap.
+        """
+        begin, end = self.onsets[k - 1], self.onsets[k]
+        stretch = end - begin
+        last_group = self._indices(k - 1)
+        old = [p for p in previous_plans if p is not None and p.index in last_group]
+        landed = min(max(p.t_sound for p in old), begin + 0.5 * stretch)
+        releasing = [p.t_postfly for p in previous_plans if p is not None and p.state_at(end) in TOUCH_STATES]
+        overlap = min(max(releasing, default=end) - end, 0.5 * stretch)
+        if overlap <= 0.0:
+            return [(landed, stretch)]
+        return [(landed, stretch - overlap), (end + 0.5 * overlap, overlap)]
+
+    def _indices(self, k: int) -> set[int]:
+        return {t.index for t in self.groups[k]}
+
+    def _integrate(self, before: HandState, after: HandState, plans, samples, group, raw: np.ndarray) -> Step:
+        """Sum G over ``samples`` ((time, weight) pairs) and the terms of the wrist's path."""
+        n = N_POSE_TERMS
+        motion = COST_TERMS["hand_motion"].index
+        last = before.last_sample
+        seen = []
+        for t, weight in samples:
+            config = configuration_at(t, plans)
+            solution = self.pose(config)
+            if solution.residual > self.params.reach_tolerance:
+                return _infeasible(self._unreachable(config, solution, group))
+            raw[:n] += weight * solution.terms
+            wrist = solution.wrist
+            if last is not None and t > last[0]:
+                raw[motion] += wrist_displacement(wrist, last[1]) / max(t - last[0], 1e-3)
+            last = (t, wrist)
+            seen.append((t, solution.cost))
+        terms = self.solver.weights * raw
+        state = HandState(after.groups, after.plans, last)
+        return Step(state, float(terms.sum()), terms, None, tuple(seen), tuple(plans))
+
+    def _unreachable(self, config: Configuration, solution: PoseSolution, group) -> str:
+        digits = [d + 1 for d in range(5) if config.hard[d]]
+        short = solution.residual * 1000
+        what = "key out of reach" if len(digits) == 1 else f"span too wide for fingers {digits}"
+        return f"{what} ({short:.1f} mm short) at {_where(group[0])}"
+
+
+def _where(touch: Touch) -> str:
+    measure = f"measure {touch.measure}, " if touch.measure is not None else ""
+    return f"{measure}{pitch_name(touch.pitch)} at {touch.start:.3f} s"
+
+
+def _infeasible(reason: str) -> Step:
+    return Step(None, float("inf"), np.zeros(0), reason)
+
+
+def _crosses(finger: int, pitch: int, held: list[TouchPlan], mirrored: bool) -> bool:
+    """Whether ``finger`` landing on ``pitch`` passes over a finger that is holding a key.
+
+    In the right hand finger order follows pitch; in the left it is reversed.
+    A thumb passes under the others, so its arc is never raised.
+    """
+    if finger == 1:
+        return False
+    for plan in held:
+        if plan.finger == finger or plan.pitch == pitch:
+            continue
+        lower_finger = plan.finger < finger
+        lower_pitch = plan.pitch > pitch if mirrored else plan.pitch < pitch
+        if lower_finger != lower_pitch:
+            return True
+    return False

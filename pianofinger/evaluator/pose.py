@@ -1,0 +1,203 @@
+"""The wrist pose and idle-finger joints that minimise G at one instant (Kim Sec. 4.2).
+
+Given the fingertip targets X_C of the non-idle fingers, the unknowns are the
+wrist pose S_W (6) and the joints Theta_R of the idle fingers, where idle
+fingers 2-5 share one set of three angles and an idle thumb has its own: at
+most 12 unknowns.  For every trial S_W the non-idle fingers are placed by
+inverse kinematics, Theta_C = f^-1(X_C, S_W), and G is the weighted sum of the
+cost terms; Powell's direction-set method finds the minimum.
+
+Coordinates are those of the right hand; the left hand is posed on the
+mirrored keyboard (see :mod:`pianofinger.evaluator.passage`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from pianofinger.evaluator.costs import COST_TERMS, N_POSE_TERMS, default_weights
+from pianofinger.evaluator.kinematics import digit_pose, hand_points
+from pianofinger.evaluator.objective import N_VARIABLES, expand, pose_terms
+from pianofinger.evaluator.params import ModelParams
+from pianofinger.evaluator.powell import minimize_powell
+from pianofinger.hand import HandModel
+
+@dataclass(frozen=True, eq=False)
+class PoseSolution:
+    """The optimised pose at one instant.
+
+    Attributes
+    ----------
+    wrist : ndarray, shape (6,)
+        x, y, z (m) and azimuth, pitch, roll (rad), right-hand frame.
+    postures : ndarray, shape (5, 3)
+        Effective DOFs of every digit (rad).
+    points : ndarray, shape (5, 4, 3)
+        Joint points of every digit (m), last one the fingertip.
+    cost : float
+        The minimised G (cost per second).
+    terms : ndarray
+        Raw values of the pose terms, the first N_POSE_TERMS of COST_TERMS.
+    residual : float
+        Largest IK error of a fingertip that must be on its key (m).
+    residuals : ndarray, shape (5,)
+        IK error of every non-idle fingertip (m).
+    converged : bool
+        Whether Powell met its tolerance.
+    evaluations : int
+        Cost evaluations used.
+    variables : ndarray, shape (12,)
+        All unknowns at the optimum (to warm-start the next instant).
+    """
+
+    wrist: np.ndarray
+    postures: np.ndarray
+    points: np.ndarray
+    cost: float
+    terms: np.ndarray
+    residual: float
+    residuals: np.ndarray
+    converged: bool
+    evaluations: int
+    variables: np.ndarray
+
+
+#: Azimuths (rad) of the extra starts tried when a relaxed level hand cannot reach the targets.
+RESTART_AZIMUTHS = (-0.35, 0.35, -0.6, 0.6)
+#: Longest first step (m or rad) Powell tries along each unknown.
+_SCALES = np.array([0.03, 0.03, 0.03, 0.3, 0.3, 0.3, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5])
+
+
+def _weights(params: ModelParams) -> np.ndarray:
+    weights = default_weights()
+    for name, term in COST_TERMS.items():
+        weights[term.index] = params.weight(name)
+    return weights
+
+
+class PoseSolver:
+    """Solves poses for one hand model and parameter set; reuses the arrays they share."""
+
+    def __init__(self, model: HandModel, params: ModelParams):
+        self.model = model
+        self.params = params
+        self.weights = _weights(params)
+        self._orient = np.asarray(params.orientation_weights, dtype=float)
+        self._weak = np.asarray(params.weak_finger_penalty, dtype=float)
+        # reach of a relaxed hand, wrist to each fingertip, for the start guess
+        self._relaxed_tips = np.array(
+            [digit_pose(np.zeros(6), np.eye(3), model.bases[d], model.base_rotations[d], model.segments[d],
+                        model.couplings, d == 0, model.neutral[d])[0][3] for d in range(5)]
+        )
+
+    def hand_points(self, wrist, postures) -> np.ndarray:
+        """Joint points of every digit (5, 4, 3) for a wrist pose and postures (5, 3)."""
+        m = self.model
+        return hand_points(np.asarray(wrist, dtype=float), m.bases, m.base_rotations, m.segments, m.couplings,
+                           np.asarray(postures, dtype=float))
+
+    def start_guess(self, targets: np.ndarray, nonidle: np.ndarray, azimuth: float = 0.0) -> np.ndarray:
+        """Full variables of a relaxed, level hand, turned by ``azimuth`` (rad), over the targets."""
+        z = np.zeros(N_VARIABLES)
+        z[3] = azimuth
+        turn = np.array([[np.cos(azimuth), -np.sin(azimuth), 0.0], [np.sin(azimuth), np.cos(azimuth), 0.0], [0, 0, 1]])
+        if nonidle.any():
+            offset = (targets[nonidle] - self._relaxed_tips[nonidle] @ turn.T).mean(axis=0)
+        else:
+            offset = np.array([0.0, -0.1, 0.1])
+        z[0:3] = offset
+        z[6:9] = self.model.neutral[2]
+        z[9:12] = self.model.neutral[0]
+        return z
+
+    def bounds(self, targets: np.ndarray, nonidle: np.ndarray, guess: np.ndarray):
+        """Box bounds of the full variables around the targets."""
+        p = self.params
+        lower = np.empty(N_VARIABLES)
+        upper = np.empty(N_VARIABLES)
+        centre_x = targets[nonidle, 0].mean() if nonidle.any() else guess[0]
+        lower[0], upper[0] = centre_x - 0.2, centre_x + 0.2
+        lower[1], upper[1] = p.wrist_y
+        lower[2], upper[2] = p.wrist_height
+        lower[3], upper[3] = p.wrist_azimuth
+        lower[4], upper[4] = p.wrist_pitch
+        lower[5], upper[5] = p.wrist_roll
+        # shared idle joints must suit every finger 2-5: the intersection of their limits
+        lower[6:9] = self.model.limits[1:, :, 0].max(axis=0)
+        upper[6:9] = self.model.limits[1:, :, 1].min(axis=0)
+        lower[9:12], upper[9:12] = self.model.limits[0, :, 0], self.model.limits[0, :, 1]
+        return lower, upper
+
+    def _args(self, full, free, nonidle, touching, hard, targets, q_start, anchor=None, anchor_rate=0.0):
+        m, p = self.model, self.params
+        return (
+            full, free, m.bases, m.base_rotations, m.segments, m.couplings, m.limits,
+            nonidle, touching, hard, targets, q_start, m.neutral, self.weights, self._orient, self._weak,
+            float(p.tip_clearance), float(p.key_clearance),
+            np.zeros(6) if anchor is None else np.asarray(anchor, dtype=float), float(anchor_rate),
+        )
+
+    def solve(self, targets, nonidle, touching, hard, start=None, start_postures=None, anchor_rate=0.0) -> PoseSolution:
+        """Minimise G for fingertip ``targets`` (5, 3) of the ``nonidle`` digits.
+
+        ``touching`` marks digits in a touch state (push, sound-generate, pull),
+        ``hard`` those that must be on target (push, sound-generate).
+
+        ``start`` (12,) and ``start_postures`` (5, 3) warm-start the wrist, the
+        idle joints and the inverse kinematics; with ``anchor_rate`` (1/s, the
+        frame rate) moving the wrist away from ``start`` costs the hand-motion
+        term, as between animation frames.  By default the start is a
+        relaxed hand over the targets (deterministic, so equal configurations
+        give equal poses); if the targets are not all reached from there, the
+        solve is repeated from the hand turned by each of
+        :data:`RESTART_AZIMUTHS` and the best result kept.
+        """
+        targets = np.ascontiguousarray(targets, dtype=float)
+        nonidle = np.asarray(nonidle, dtype=np.bool_)
+        touching = np.asarray(touching, dtype=np.bool_)
+        hard = np.asarray(hard, dtype=np.bool_)
+        if start is not None:
+            start = np.array(start, dtype=float)
+            return self._solve_from(start, targets, nonidle, touching, hard, start_postures, start[:6], anchor_rate)
+        guess = self.start_guess(targets, nonidle)
+        best = self._solve_from(guess, targets, nonidle, touching, hard, None)
+        for azimuth in RESTART_AZIMUTHS:
+            if best.residual <= self.params.reach_tolerance:
+                break
+            turned = self.start_guess(targets, nonidle, azimuth)
+            candidate = self._solve_from(turned, targets, nonidle, touching, hard, None)
+            if (candidate.residual, candidate.cost) < (best.residual, best.cost):
+                best = candidate
+        return best
+
+    def _solve_from(self, full, targets, nonidle, touching, hard, start_postures, anchor=None, anchor_rate=0.0):
+        lower, upper = self.bounds(targets, nonidle, full)
+        full = np.clip(full, lower, upper)
+        free_mask = np.ones(N_VARIABLES, dtype=bool)
+        if nonidle[0]:
+            free_mask[9:12] = False
+        if nonidle[1:].all():
+            free_mask[6:9] = False
+        free = np.flatnonzero(free_mask)
+        q_start = np.array(self.model.neutral if start_postures is None else start_postures, dtype=float)
+        args = self._args(full, free, nonidle, touching, hard, targets, q_start, anchor, anchor_rate)
+        x, _, converged, nfev = minimize_powell(
+            args, full[free], lower[free], upper[free], _SCALES[free],
+            self.params.pose_ftol, self.params.pose_max_iterations,
+        )
+        z = expand(x, full, free)
+        terms, postures, residuals, points = pose_terms(z, args)
+        return PoseSolution(
+            wrist=z[:6].copy(),
+            postures=postures,
+            points=points,
+            cost=float(np.dot(self.weights[:N_POSE_TERMS], terms)),
+            terms=terms,
+            residual=float(residuals[hard].max()) if hard.any() else 0.0,
+            residuals=residuals,
+            converged=bool(converged),
+            evaluations=int(nfev),
+            variables=z,
+        )
