@@ -18,17 +18,25 @@ class _StderrWarnings(logging.Handler):
         click.echo(f"Warning: {record.getMessage()}", err=True)
 
 
-def setup_logging(quiet: bool = False) -> None:
-    """Route pianofinger's log warnings to stderr (nothing when ``quiet``)."""
+@contextlib.contextmanager
+def warnings_to_stderr(quiet: bool = False):
+    """Print pianofinger's log warnings as ``Warning: ...`` on stderr (none when ``quiet``)
+    while the block runs; the logger is restored afterwards."""
     logger = logging.getLogger("pianofinger")
-    for handler in list(logger.handlers):
-        if isinstance(handler, _StderrWarnings):
-            logger.removeHandler(handler)
+    saved = (logger.level, logger.propagate, list(logger.handlers))
+    handler = _StderrWarnings(level=logging.WARNING)
     if not quiet:
-        handler = _StderrWarnings(level=logging.WARNING)
         logger.addHandler(handler)
-    logger.setLevel(logging.WARNING)
+    # with no handler, logging's last resort would print bare messages
+    logger.setLevel(logging.ERROR if quiet else logging.WARNING)
     logger.propagate = False
+    try:
+        yield
+    finally:
+        logger.setLevel(saved[0])
+        logger.propagate = saved[1]
+        if handler in logger.handlers:
+            logger.removeHandler(handler)
 
 
 @contextlib.contextmanager
