@@ -6,6 +6,7 @@ import click
 
 from pianofinger import __version__
 
+from .evaluate import evaluate
 from .touches import touches
 
 
@@ -16,5 +17,6 @@ def main() -> None:
 
 
 main.add_command(touches)
+main.add_command(evaluate)
 
 __all__ = ["main"]

@@ -5,6 +5,7 @@ from __future__ import annotations
 import contextlib
 import logging
 import sys
+from pathlib import Path
 
 import click
 
@@ -75,5 +76,45 @@ def score_options(func):
         default=None,
         metavar="PITCH",
         help="MIDI: key number from which notes go to the right hand.",
+    )(func)
+    return func
+
+
+class HandSize(click.ParamType):
+    """``S``, ``M``, ``L`` or a thumb-to-little flat span in centimetres."""
+
+    name = "S|M|L|CM"
+
+    def convert(self, value, param, ctx):
+        if isinstance(value, (int, float)):
+            return float(value)
+        text = str(value).strip()
+        if text.upper() in ("S", "M", "L"):
+            return text.upper()
+        try:
+            span = float(text)
+        except ValueError:
+            self.fail(f"expected S, M, L or a span in cm, got {value!r}", param, ctx)
+        if not 14.0 <= span <= 30.0:
+            self.fail(f"expected a span of 14-30 cm, got {value!r}", param, ctx)
+        return span
+
+
+def model_options(func):
+    """Add ``--hand-size`` and ``--params`` (the hand and the model's parameters) to a command."""
+    func = click.option(
+        "--params",
+        "params_file",
+        type=click.Path(path_type=Path, dir_okay=False),
+        default=None,
+        metavar="FILE.toml",
+        help="Model parameters (TOML) replacing the defaults; see docs/cost-terms.md.",
+    )(func)
+    func = click.option(
+        "--hand-size",
+        type=HandSize(),
+        default="M",
+        show_default=True,
+        help="Hand size: S, M, L or the flat thumb-to-little span in cm.",
     )(func)
     return func

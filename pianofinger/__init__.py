@@ -9,6 +9,12 @@ Hand -- RIGHT or LEFT
 NoteRef -- the note of the source score a touch came from
 touches_as_dicts(touches) -- JSON-ready form of touches
 pitch_name(pitch) -- 60 -> "C4"
+evaluate_fingering(touches, fingers, ...) -- kinematic cost, feasibility, terms, Motion of one hand's fingering
+Evaluation, Motion, ModelParams -- its result, the sampled hand, the model's parameters
+load_params(path) -- ModelParams from a TOML file
+hand_model(size) -- the hand for "S", "M", "L" or a thumb-little span in cm
+parse_fingering(text) -- "14 25" / "(14)(25)" / "1,4 2,5" -> finger groups
+fingers_from_groups(touches, groups) -- per-touch fingers from per-onset groups
 PianofingerError, ScoreError, UnsupportedFormatError, FingeringError,
 NoFingeringError, PoseError, ParameterError -- errors a user can cause
 """
@@ -27,14 +33,38 @@ from pianofinger.errors import (
 from pianofinger.score import load_piece
 from pianofinger.touches import Hand, NoteRef, Piece, Touch, pitch_name, touches_as_dicts
 
+#: Names served lazily, so that ``import pianofinger`` stays light (no numba, scipy, matplotlib).
+_LAZY = {
+    "evaluate_fingering": "pianofinger.evaluator",
+    "fingers_from_groups": "pianofinger.evaluator",
+    "Evaluation": "pianofinger.evaluator",
+    "Motion": "pianofinger.evaluator",
+    "ModelParams": "pianofinger.evaluator",
+    "load_params": "pianofinger.evaluator",
+    "hand_model": "pianofinger.hand",
+    "parse_fingering": "pianofinger.fingering",
+}
+
+
+def __getattr__(name: str):
+    if name in _LAZY:
+        import importlib
+
+        return getattr(importlib.import_module(_LAZY[name]), name)
+    raise AttributeError(f"module 'pianofinger' has no attribute {name!r}")
+
+
 try:
     __version__ = version("pianofinger")
 except PackageNotFoundError:  # running from a source tree that is not installed
     __version__ = "0.0.0"
 
 __all__ = [
+    "Evaluation",
     "FingeringError",
     "Hand",
+    "ModelParams",
+    "Motion",
     "NoFingeringError",
     "NoteRef",
     "ParameterError",
@@ -45,7 +75,12 @@ __all__ = [
     "Touch",
     "UnsupportedFormatError",
     "__version__",
+    "evaluate_fingering",
+    "fingers_from_groups",
+    "hand_model",
+    "load_params",
     "load_piece",
+    "parse_fingering",
     "pitch_name",
     "touches_as_dicts",
 ]

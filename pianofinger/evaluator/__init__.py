@@ -24,6 +24,7 @@ __all__ = [
     "PassageEvaluator",
     "Step",
     "evaluate_fingering",
+    "fingers_from_groups",
     "load_params",
 ]
 

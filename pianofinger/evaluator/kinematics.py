@@ -45,24 +45,26 @@ def _turn_x(frame, angle, out):
 
 
 @_jit
-def wrist_rotation(wrist):
-    """Return the hand's orientation Rz(azimuth) Rx(pitch) Ry(roll), shape (3, 3), for a wrist pose (6,)."""
+def rotation_into(wrist, out):
+    """Fill ``out`` (3, 3) with the hand's orientation Rz(azimuth) Rx(pitch) Ry(roll) for a wrist pose."""
     ca, sa = np.cos(wrist[3]), np.sin(wrist[3])
-    cp, sp = np.cos(wrist[4]), np.sin(wrist[4])
-    cr, sr = np.cos(wrist[5]), np.sin(wrist[5])
-    rz = np.array([[ca, -sa, 0.0], [sa, ca, 0.0], [0.0, 0.0, 1.0]])
-    rx = np.array([[1.0, 0.0, 0.0], [0.0, cp, -sp], [0.0, sp, cp]])
-    ry = np.array([[cr, 0.0, sr], [0.0, 1.0, 0.0], [-sr, 0.0, cr]])
-    return _matmul3(_matmul3(rz, rx), ry)
+    cb, sb = np.cos(wrist[4]), np.sin(wrist[4])
+    cc, sc = np.cos(wrist[5]), np.sin(wrist[5])
+    # columns of Rz Rx, then the roll about its y axis
+    m0 = (ca, sa, 0.0)
+    m1 = (-sa * cb, ca * cb, sb)
+    m2 = (sa * sb, -ca * sb, cb)
+    for i in range(3):
+        out[i, 0] = m0[i] * cc - m2[i] * sc
+        out[i, 1] = m1[i]
+        out[i, 2] = m0[i] * sc + m2[i] * cc
 
 
 @_jit
-def _matmul3(a, b):
-    """3x3 product without BLAS (whose call overhead dominates at this size)."""
+def wrist_rotation(wrist):
+    """Return the hand's orientation Rz(azimuth) Rx(pitch) Ry(roll), shape (3, 3), for a wrist pose (6,)."""
     out = np.empty((3, 3))
-    for i in range(3):
-        for j in range(3):
-            out[i, j] = a[i, 0] * b[0, j] + a[i, 1] * b[1, j] + a[i, 2] * b[2, j]
+    rotation_into(wrist, out)
     return out
 
 
@@ -74,7 +76,7 @@ def _advance(point, frame, length, out):
 
 
 @_jit
-def _chain(origin, frame, segments, couplings, thumb, q, points, frames):
+def chain(origin, frame, segments, couplings, thumb, q, points, frames):
     """Fill ``points`` (4, 3) with the joint points of one digit and ``frames`` (6, 3, 3) with
     its successive joint frames: base, after lateral, after first flexion, (thumb: after MCP
     abduction), after second flexion, distal."""
@@ -96,11 +98,21 @@ def _chain(origin, frame, segments, couplings, thumb, q, points, frames):
 
 
 @_jit
-def _digit_base(wrist, rotation, base, base_rotation):
-    origin = np.empty(3)
+def base_into(wrist, rotation, base, base_rotation, origin, frame):
+    """Fill ``origin`` (3,) and ``frame`` (3, 3): a digit's first joint in the keyboard frame."""
     for i in range(3):
         origin[i] = wrist[i] + rotation[i, 0] * base[0] + rotation[i, 1] * base[1] + rotation[i, 2] * base[2]
-    return origin, _matmul3(rotation, base_rotation)
+        for j in range(3):
+            frame[i, j] = rotation[i, 0] * base_rotation[0, j] + rotation[i, 1] * base_rotation[1, j] + \
+                rotation[i, 2] * base_rotation[2, j]
+
+
+@_jit
+def _digit_base(wrist, rotation, base, base_rotation):
+    origin = np.empty(3)
+    frame = np.empty((3, 3))
+    base_into(wrist, rotation, base, base_rotation, origin, frame)
+    return origin, frame
 
 
 @_jit
@@ -110,7 +122,7 @@ def digit_pose(wrist, rotation, base, base_rotation, segments, couplings, thumb,
     points = np.empty((4, 3))
     frames = np.empty((6, 3, 3))
     origin, frame = _digit_base(wrist, rotation, base, base_rotation)
-    _chain(origin, frame, segments, couplings, thumb, q, points, frames)
+    chain(origin, frame, segments, couplings, thumb, q, points, frames)
     return points, frames[5][:, 1].copy()
 
 
@@ -148,17 +160,16 @@ def digit_jacobian(wrist, rotation, base, base_rotation, segments, couplings, th
     points = np.empty((4, 3))
     frames = np.empty((6, 3, 3))
     origin, frame = _digit_base(wrist, rotation, base, base_rotation)
-    _chain(origin, frame, segments, couplings, thumb, q, points, frames)
+    chain(origin, frame, segments, couplings, thumb, q, points, frames)
     jac = np.empty((3, 3))
     _jacobian(points, frames, couplings, thumb, jac)
     return points[3].copy(), jac
 
 
 @_jit
-def _damped_step(jac, error, free, step):
-    """Solve (Jf^T Jf + eps I) step = Jf^T error over the free columns (3x3, closed form)."""
-    a = np.empty((3, 3))
-    b = np.empty(3)
+def _damped_step(jac, error, free, step, a, b):
+    """Solve (Jf^T Jf + eps I) step = Jf^T error over the free columns (3x3, closed form);
+    ``a`` (3, 3) and ``b`` (3,) are scratch."""
     for i in range(3):
         for j in range(3):
             if free[i] and free[j]:
@@ -175,6 +186,51 @@ def _damped_step(jac, error, free, step):
     step[0] = inv * (c00 * b[0] + (a[0, 2] * a[2, 1] - a[0, 1] * a[2, 2]) * b[1] + (a[0, 1] * a[1, 2] - a[0, 2] * a[1, 1]) * b[2])
     step[1] = inv * (c01 * b[0] + (a[0, 0] * a[2, 2] - a[0, 2] * a[2, 0]) * b[1] + (a[0, 2] * a[1, 0] - a[0, 0] * a[1, 2]) * b[2])
     step[2] = inv * (c02 * b[0] + (a[0, 1] * a[2, 0] - a[0, 0] * a[2, 1]) * b[1] + (a[0, 0] * a[1, 1] - a[0, 1] * a[1, 0]) * b[2])
+
+
+@_jit
+def ik_into(origin, frame, segments, couplings, thumb, limits, target, q0, q, points, frames, jac, work):
+    """Inverse kinematics of one digit in place (see :func:`solve_digit_ik`).
+
+    Writes the posture into ``q`` (3,) and the joint points into ``points``
+    (4, 3); ``frames`` (6, 3, 3), ``jac`` (3, 3) and ``work`` (6, 3) are
+    scratch.  Returns the remaining distance to the target (m).
+    """
+    error, step, rhs = work[0], work[1], work[2]
+    scratch = work[3:6]
+    for i in range(3):
+        q[i] = min(max(q0[i], limits[i, 0]), limits[i, 1])
+    for _ in range(IK_MAX_ITERATIONS):
+        chain(origin, frame, segments, couplings, thumb, q, points, frames)
+        for i in range(3):
+            error[i] = target[i] - points[3, i]
+        residual = np.sqrt(error[0] ** 2 + error[1] ** 2 + error[2] ** 2)
+        if residual < IK_TOLERANCE:
+            return residual
+        _jacobian(points, frames, couplings, thumb, jac)
+        free_mask = np.ones(3, dtype=np.bool_)
+        for _attempt in range(3):
+            _damped_step(jac, error, free_mask, step, scratch, rhs)
+            blocked = False
+            for i in range(3):
+                if free_mask[i] and ((q[i] <= limits[i, 0] and step[i] < 0) or (q[i] >= limits[i, 1] and step[i] > 0)):
+                    free_mask[i] = False
+                    blocked = True
+            if not blocked:
+                break
+        norm = np.sqrt(step[0] ** 2 + step[1] ** 2 + step[2] ** 2)
+        scale = 0.5 / norm if norm > 0.5 else 1.0
+        moved = 0.0
+        for i in range(3):
+            new = min(max(q[i] + scale * step[i], limits[i, 0]), limits[i, 1])
+            moved += (new - q[i]) ** 2
+            q[i] = new
+        if moved < 1e-24:
+            break
+    chain(origin, frame, segments, couplings, thumb, q, points, frames)
+    for i in range(3):
+        error[i] = target[i] - points[3, i]
+    return np.sqrt(error[0] ** 2 + error[1] ** 2 + error[2] ** 2)
 
 
 @_jit
@@ -200,45 +256,11 @@ def solve_digit_ik(wrist, rotation, base, base_rotation, segments, couplings, th
     """
     origin, frame = _digit_base(wrist, rotation, base, base_rotation)
     q = np.empty(3)
-    for i in range(3):
-        q[i] = min(max(q0[i], limits[i, 0]), limits[i, 1])
     points = np.empty((4, 3))
     frames = np.empty((6, 3, 3))
-    jac = np.empty((3, 3))
-    error = np.empty(3)
-    step = np.empty(3)
-    free = np.empty(3, dtype=np.bool_)
-    for _ in range(IK_MAX_ITERATIONS):
-        _chain(origin, frame, segments, couplings, thumb, q, points, frames)
-        for i in range(3):
-            error[i] = target[i] - points[3, i]
-        residual = np.sqrt(error[0] ** 2 + error[1] ** 2 + error[2] ** 2)
-        if residual < IK_TOLERANCE:
-            return q, residual, points, frames[5][:, 1].copy()
-        _jacobian(points, frames, couplings, thumb, jac)
-        free[:] = True
-        for _attempt in range(3):
-            _damped_step(jac, error, free, step)
-            blocked = False
-            for i in range(3):
-                if free[i] and ((q[i] <= limits[i, 0] and step[i] < 0) or (q[i] >= limits[i, 1] and step[i] > 0)):
-                    free[i] = False
-                    blocked = True
-            if not blocked:
-                break
-        norm = np.sqrt(step[0] ** 2 + step[1] ** 2 + step[2] ** 2)
-        scale = 0.5 / norm if norm > 0.5 else 1.0
-        moved = 0.0
-        for i in range(3):
-            new = min(max(q[i] + scale * step[i], limits[i, 0]), limits[i, 1])
-            moved += (new - q[i]) ** 2
-            q[i] = new
-        if moved < 1e-24:
-            break
-    _chain(origin, frame, segments, couplings, thumb, q, points, frames)
-    for i in range(3):
-        error[i] = target[i] - points[3, i]
-    return q, np.sqrt(error[0] ** 2 + error[1] ** 2 + error[2] ** 2), points, frames[5][:, 1].copy()
+    residual = ik_into(origin, frame, segments, couplings, thumb, limits, target, q0, q, points, frames,
+                       np.empty((3, 3)), np.empty((6, 3)))
+    return q, residual, points, frames[5][:, 1].copy()
 
 
 @_jit

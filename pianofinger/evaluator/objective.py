@@ -20,7 +20,7 @@ import numba
 import numpy as np
 
 from pianofinger.evaluator.costs import COST_TERMS, N_POSE_TERMS, term_kernel
-from pianofinger.evaluator.kinematics import digit_pose, solve_digit_ik, wrist_rotation
+from pianofinger.evaluator.kinematics import base_into, chain, ik_into, rotation_into
 
 #: Number of unknowns before sharing: wrist 6, idle fingers 2-5 (shared) 3, idle thumb 3.
 N_VARIABLES = 12
@@ -43,28 +43,35 @@ def _posture(z, args):
     """Postures, IK residuals, points and tip directions of the hand for full variables z.
 
     Non-idle digits are solved by IK from the warm start ``q_start`` every
-    time, so G is a pure function of z.
+    time, so G is a pure function of z.  All scratch space is allocated once
+    per call: at a few microseconds per call, allocation would dominate.
     """
     (_, _, bases, rotations, segments, couplings, limits, nonidle, _, _, targets, q_start, _, _, _, _, _, _, _, _) = args
     wrist = z[:6]
-    rotation = wrist_rotation(wrist)
+    rotation = np.empty((3, 3))
+    rotation_into(wrist, rotation)
+    origin = np.empty(3)
+    frame = np.empty((3, 3))
+    frames = np.empty((6, 3, 3))
+    jac = np.empty((3, 3))
+    work = np.empty((6, 3))
     postures = np.empty((5, 3))
     residuals = np.zeros(5)
     points = np.empty((5, 4, 3))
     tip_dirs = np.empty((5, 3))
     for d in range(5):
         thumb = d == 0
+        base_into(wrist, rotation, bases[d], rotations[d], origin, frame)
         if nonidle[d]:
-            q, res, pts, direction = solve_digit_ik(
-                wrist, rotation, bases[d], rotations[d], segments[d], couplings, thumb, limits[d], targets[d], q_start[d]
-            )
-            residuals[d] = res
+            residuals[d] = ik_into(origin, frame, segments[d], couplings, thumb, limits[d], targets[d], q_start[d],
+                                   postures[d], points[d], frames, jac, work)
         else:
-            q = z[9:12] if thumb else z[6:9]
-            pts, direction = digit_pose(wrist, rotation, bases[d], rotations[d], segments[d], couplings, thumb, q)
-        postures[d] = q
-        points[d] = pts
-        tip_dirs[d] = direction
+            first = 9 if thumb else 6
+            for k in range(3):
+                postures[d, k] = z[first + k]
+            chain(origin, frame, segments[d], couplings, thumb, postures[d], points[d], frames)
+        for k in range(3):
+            tip_dirs[d, k] = frames[5, k, 1]
     return postures, residuals, points, tip_dirs
 
 

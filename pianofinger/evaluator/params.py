@@ -61,7 +61,7 @@ class ModelParams:
     wrist_pitch: tuple[float, float] = (-0.6, 0.5)
     wrist_roll: tuple[float, float] = (-0.6, 0.6)
     #: Powell stopping tolerance on the relative cost change, and iteration cap.
-    pose_ftol: float = 1e-4
+    pose_ftol: float = 1e-3
     pose_max_iterations: int = 40
     #: Largest remaining IK error (m) at the optimum for a pose to be feasible.
     reach_tolerance: float = 5e-4

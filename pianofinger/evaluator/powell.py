@@ -18,6 +18,10 @@ import numpy as np
 from pianofinger.evaluator.objective import pose_objective
 
 _GOLDEN = 0.3819660112501051
+#: Relative tolerance of each line minimisation (of the step along the direction).
+LINE_XTOL = 1e-2
+#: Absolute tolerance of the step, in units of the direction (whose length is the largest step).
+LINE_ATOL = 2e-3
 
 
 @numba.njit(cache=True)
@@ -51,7 +55,7 @@ def _line_minimum(args, x, fx, d, lower, upper, xtol):
     step = 0.0
     for _ in range(60):
         mid = 0.5 * (a + b)
-        tol1 = xtol * abs(t) + 1e-9
+        tol1 = xtol * abs(t) + LINE_ATOL
         tol2 = 2.0 * tol1
         if abs(t - mid) <= tol2 - 0.5 * (b - a):
             break
@@ -130,7 +134,7 @@ def minimize_powell(args, x0, lower, upper, scales, ftol, max_iterations):
         biggest_drop = 0.0
         biggest = 0
         for i in range(n):
-            t, f_new, k = _line_minimum(args, x, fx, directions[i], lower, upper, 1e-3)
+            t, f_new, k = _line_minimum(args, x, fx, directions[i], lower, upper, LINE_XTOL)
             nfev += k
             x = _along(x, directions[i], t, lower, upper)
             if fx - f_new > biggest_drop:
@@ -148,7 +152,7 @@ def minimize_powell(args, x0, lower, upper, scales, ftol, max_iterations):
             test = 2.0 * (f_start - 2.0 * fx + f_extra) * (f_start - fx - biggest_drop) ** 2
             test -= biggest_drop * (f_start - f_extra) ** 2
             if test < 0.0:
-                t, f_new, k = _line_minimum(args, x, fx, moved, lower, upper, 1e-3)
+                t, f_new, k = _line_minimum(args, x, fx, moved, lower, upper, LINE_XTOL)
                 nfev += k
                 x = _along(x, moved, t, lower, upper)
                 fx = f_new
