@@ -200,7 +200,10 @@ def ik_into(origin, frame, segments, couplings, thumb, limits, target, q0, q, po
     scratch = work[3:6]
     for i in range(3):
         q[i] = min(max(q0[i], limits[i, 0]), limits[i, 1])
-    for _ in range(IK_MAX_ITERATIONS):
+    distance = np.sqrt((target[0] - origin[0]) ** 2 + (target[1] - origin[1]) ** 2 + (target[2] - origin[2]) ** 2)
+    # a target beyond the straight digit cannot be reached: a few steps find the nearest pose
+    iterations = IK_MAX_ITERATIONS if distance < segments[0] + segments[1] + segments[2] else 4
+    for _ in range(iterations):
         chain(origin, frame, segments, couplings, thumb, q, points, frames)
         for i in range(3):
             error[i] = target[i] - points[3, i]

@@ -65,6 +65,9 @@ class ModelParams:
     pose_max_iterations: int = 40
     #: Largest remaining IK error (m) at the optimum for a pose to be feasible.
     reach_tolerance: float = 5e-4
+    #: The search's predefined average cost of one touch (Kim, Sec. 2): its
+    #: heuristic is (touches left) x this x the heuristic weight.
+    average_touch_cost: float = 0.5
     #: Cost weights by term name; missing names take the table's default.
     weights: dict[str, float] = field(default_factory=dict)
 

@@ -1,0 +1,180 @@
+"""Best-first search over fingerings (Kim, Sec. 2): find_fingering() for both hands of a piece."""
+
+from __future__ import annotations
+
+import logging
+import time
+from collections.abc import Callable
+
+from pianofinger.errors import NoFingeringError
+from pianofinger.evaluator.params import DEFAULT_PARAMS, ModelParams
+from pianofinger.fingering import Fingering, HandFingering, SearchStats
+from pianofinger.hand import HandModel, hand_model
+from pianofinger.search.astar import SearchCounts, best_first
+from pianofinger.search.problem import FingeringProblem
+from pianofinger.timeline import group_members
+from pianofinger.touches import Hand, Piece, pitch_name
+
+log = logging.getLogger(__name__)
+
+#: Default bound on the nodes expanded per onset group: keeps the work linear in the
+#: length of a piece (docs/benchmarks.md measures what it costs against the exact search).
+DEFAULT_BUDGET = 12
+#: Passages given up on before the search of a hand fails outright.
+MAX_UNPLAYABLE = 50
+
+__all__ = ["DEFAULT_BUDGET", "find_fingering", "find_hand_fingering"]
+
+
+def find_fingering(
+    piece: Piece,
+    *,
+    hands: tuple[Hand, ...] = (Hand.RIGHT, Hand.LEFT),
+    model: HandModel | None = None,
+    params: ModelParams | None = None,
+    alternatives: int = 0,
+    heuristic_weight: float = 1.0,
+    budget: int | None = DEFAULT_BUDGET,
+    respect_printed: bool = True,
+    progress: Callable[[Hand, int, int], None] | None = None,
+) -> Fingering:
+    """Decide a finger for every note of ``piece``.
+
+    Parameters
+    ----------
+    piece : Piece
+    hands : tuple of Hand
+        The hands to finger; the others are left unfingered.
+    model : HandModel, optional
+        The hand (default: medium).
+    params : ModelParams, optional
+    alternatives : int
+        Also report this many next-best complete fingerings per hand.
+    heuristic_weight : float
+        Weight of the heuristic; 0 gives uniform-cost search.
+    budget : int or None
+        Most nodes expanded per onset group; None for the exact search.
+    respect_printed : bool
+        Keep fingers printed in the score (constraints of the search).
+    progress : callable, optional
+        Called as ``progress(hand, groups_done, groups_total)``.
+    """
+    model = model or hand_model("M")
+    params = params or DEFAULT_PARAMS
+    results = {}
+    for hand in Hand:
+        touches = piece.touches(hand)
+        if hand in hands:
+            results[hand] = find_hand_fingering(
+                touches, hand, model, params, alternatives=alternatives, heuristic_weight=heuristic_weight,
+                budget=budget, respect_printed=respect_printed,
+                progress=(lambda done, total, h=hand: progress(h, done, total)) if progress else None,
+            )
+        else:
+            results[hand] = HandFingering(hand, touches, (None,) * len(touches), (0.0,) * len(touches), 0.0)
+        for message in results[hand].warnings:
+            log.warning(f"{piece.path}, {hand.value} hand, {message}")
+    return Fingering(piece, results[Hand.RIGHT], results[Hand.LEFT])
+
+
+def find_hand_fingering(touches, hand: Hand, model: HandModel, params: ModelParams, *, alternatives: int = 0,
+                        heuristic_weight: float = 1.0, budget: int | None = DEFAULT_BUDGET,
+                        respect_printed: bool = True, progress=None) -> HandFingering:
+    """Finger one hand's touches; passages the hand cannot play are left unfingered with a warning.
+
+    Raises
+    ------
+    NoFingeringError
+        If more than :data:`MAX_UNPLAYABLE` passages had to be given up.
+    """
+    began = time.perf_counter()
+    touches = tuple(touches)
+    groups = group_members(touches)
+    skipped: set[int] = set()
+    warnings: list[str] = []
+    for k, group in enumerate(groups):
+        if len(group) > 5:
+            skipped.add(k)
+            warnings.append(_unplayable(group, f"{len(group)} notes at once in one hand"))
+    counts = SearchCounts()
+    while True:
+        kept = [t for k, g in enumerate(groups) if k not in skipped for t in g]
+        if not kept:
+            return _hand_result(hand, touches, {}, {}, 0.0, warnings, (), counts, None, began)
+        problem = FingeringProblem(kept, hand, model, params, heuristic_weight, respect_printed)
+        empty = [k for k, options in enumerate(problem._actions) if not options]
+        if empty:
+            for k in empty:
+                original = _original_group(groups, problem.groups[k])
+                skipped.add(original)
+                warnings.append(_unplayable(problem.groups[k], "wider than the hand can span"))
+            continue
+        try:
+            report = (lambda depth: progress(min(depth, len(groups)), len(groups))) if progress else None
+            nodes = best_first(problem, k=1 + alternatives, budget=budget, counts=counts, progress=report)
+        except NoFingeringError as err:
+            failed = problem.deepest_failure()
+            if failed is None or len(skipped) >= MAX_UNPLAYABLE:
+                raise NoFingeringError(f"{hand.value} hand: {err}") from None
+            group = problem.groups[min(failed, len(problem.groups) - 1)]
+            skipped.add(_original_group(groups, group))
+            warnings.append(_unplayable(group, str(err)))
+            continue
+        if progress is not None:
+            progress(len(groups), len(groups))
+        best = nodes[0]
+        fingers, shares = _read_path(best, problem)
+        others = tuple((_fingers_in_order(touches, _read_path(n, problem)[0]), n.cost) for n in nodes[1:])
+        return _hand_result(hand, touches, fingers, shares, best.cost, warnings, others, counts,
+                            problem.evaluator, began)
+
+
+def _read_path(node, problem: FingeringProblem):
+    """Fingers by touch index and each touch's share of the cost, from a goal node."""
+    chain = []
+    while node is not None:
+        chain.append(node)
+        node = node.parent
+    chain.reverse()  # start, group 0 placed, ..., last group placed, finished
+    fingers, shares = {}, {}
+    for k, group in enumerate(problem.groups):
+        action = chain[k + 1].action
+        stretch = chain[k + 2].cost - chain[k + 1].cost  # the time this group is being played
+        for touch, finger in zip(group, action):
+            fingers[touch.index] = finger
+            shares[touch.index] = stretch / len(group)
+    return fingers, shares
+
+
+def _fingers_in_order(touches, fingers: dict) -> tuple:
+    return tuple(fingers.get(t.index) for t in touches)
+
+
+def _hand_result(hand, touches, fingers, shares, cost, warnings, others, counts, evaluator, began):
+    stats = SearchStats(
+        expanded=counts.expanded, generated=counts.generated, merged=counts.merged, pruned=counts.pruned,
+        pose_solves=evaluator.solves if evaluator else 0, pose_lookups=evaluator.lookups if evaluator else 0,
+        seconds=time.perf_counter() - began,
+    )
+    return HandFingering(
+        hand=hand,
+        touches=touches,
+        fingers=_fingers_in_order(touches, fingers),
+        costs=tuple(shares.get(t.index, 0.0) for t in touches),
+        cost=float(cost),
+        warnings=tuple(warnings),
+        alternatives=others,
+        stats=stats,
+    )
+
+
+def _original_group(groups, group) -> int:
+    first = group[0].index
+    return next(k for k, g in enumerate(groups) if any(t.index == first for t in g))
+
+
+def _unplayable(group, why: str) -> str:
+    names = "-".join(pitch_name(t.pitch) for t in group)
+    measure = group[0].measure
+    where = f"measure {measure}" if measure is not None else f"{group[0].start:.3f} s"
+    return f"{where}: {names} left unfingered: {why}"

@@ -1,0 +1,160 @@
+"""The fingering problem of one hand, as a best-first search problem over onset groups.
+
+A node is a fingering of the first k onset groups; expanding it assigns
+fingers to group k+1 (a chord's fingers in pitch order, so the fingers of a
+chord never cross), and the step cost is the evaluator's integral of G over the
+new stretch only, from the hand's state carried in the node.  Assignments
+whose keys lie farther apart than the two fingers can span flat are pruned
+before any kinematics.  The heuristic is ``weight * touches left * average
+cost per touch`` (Kim, Sec. 2); weight 0 gives uniform-cost search.
+
+Two nodes merge when their futures are the same: same number of groups
+placed, the same recent touch plan of every finger (plans that ended more
+than :data:`REST_HORIZON_S` before the next onset no longer matter: the finger
+has rested and hovers above its next key) and the same configuration at the
+last sampled instant (which fixes the wrist the hand-motion term starts from).
+"""
+
+from __future__ import annotations
+
+from itertools import combinations
+
+import numpy as np
+
+from pianofinger.evaluator.kinematics import digit_chain
+from pianofinger.evaluator.params import ModelParams
+from pianofinger.evaluator.passage import HandState, PassageEvaluator, configuration_at
+from pianofinger.hand import HandModel
+from pianofinger.keyboard import key_center_x
+from pianofinger.touches import Hand, Touch
+
+#: A finger's last touch still shapes the future if it ended less than this long (s)
+#: before the next onset: long enough to fly 0.3 m at the default fingertip speed.
+REST_HORIZON_S = 0.9
+
+
+def flat_pair_spans(model: HandModel) -> np.ndarray:
+    """Widest x distance (m) between the tips of each pair of digits, shape (5, 5).
+
+    Straight fingers, the lower digit turned to its radial lateral limit and the
+    higher to its ulnar one, measured in the plane of the hand (the wrist may
+    turn that distance onto the keyboard): no posture spreads two tips wider, so
+    a chord wider than this is pruned before any kinematics.
+    """
+    radial = np.empty((5, 2))
+    ulnar = np.empty((5, 2))
+    for d in range(5):
+        low, high = model.limits[d, 0]
+        # positive lateral angle is ulnar for fingers 2-5, radial for the thumb
+        radial_q, ulnar_q = (high, low) if d == 0 else (low, high)
+        radial[d] = digit_chain(model, d, [radial_q, 0.0, 0.0])[-1][:2]
+        ulnar[d] = digit_chain(model, d, [ulnar_q, 0.0, 0.0])[-1][:2]
+    spans = np.zeros((5, 5))
+    for i in range(5):
+        for j in range(i + 1, 5):
+            spans[i, j] = spans[j, i] = np.linalg.norm(ulnar[j] - radial[i])
+    return spans
+
+
+class FingeringProblem:
+    """Best-first search problem for one hand's touches (see the module docstring)."""
+
+    def __init__(self, touches, hand: Hand, model: HandModel, params: ModelParams, heuristic_weight: float = 1.0,
+                 respect_printed: bool = True, evaluator: PassageEvaluator | None = None):
+        self.hand = hand
+        self.params = params
+        self.evaluator = evaluator or PassageEvaluator(touches, hand, model, params)
+        self.groups = self.evaluator.groups
+        self.weight = heuristic_weight
+        self.respect_printed = respect_printed
+        self.spans = flat_pair_spans(model)
+        self._left = [sum(len(g) for g in self.groups[k:]) for k in range(len(self.groups) + 1)]
+        self._actions = [self._chord_fingerings(group) for group in self.groups]
+        self._reasons: dict[int, str] = {}
+
+    # -- the Problem protocol -------------------------------------------------------------
+
+    def start(self) -> HandState:
+        return self.evaluator.start()
+
+    def successors(self, state: HandState):
+        k = state.groups
+        if k == len(self.groups):
+            step = self.evaluator.finish(state)
+            if step.state is not None:
+                yield None, _Finished(step.state), step.cost
+            else:
+                self._reasons[k] = step.reason
+            return
+        for fingers in self._actions[k]:
+            step = self.evaluator.extend(state, fingers)
+            if step.state is None:
+                self._reasons.setdefault(k, step.reason)
+                continue
+            yield fingers, step.state, step.cost
+
+    def is_goal(self, state) -> bool:
+        return isinstance(state, _Finished)
+
+    def heuristic(self, state) -> float:
+        if isinstance(state, _Finished):
+            return 0.0
+        return self.weight * self._left[state.groups] * self.params.average_touch_cost
+
+    def depth(self, state) -> int:
+        return len(self.groups) + 1 if isinstance(state, _Finished) else state.groups
+
+    def key(self, state):
+        if isinstance(state, _Finished):
+            return ("done", id(state))
+        k = state.groups
+        horizon = self.groups[k][0].start - REST_HORIZON_S if k < len(self.groups) else -np.inf
+        recent = tuple(
+            p.index if p is not None and p.t_idle > horizon else None for p in state.plans
+        )
+        last = None
+        if state.last_sample is not None:
+            plans = [p for p in state.plans if p is not None]
+            last = configuration_at(state.last_sample[0], plans).key()
+        return (k, recent, last)
+
+    def dead_end(self) -> str:
+        if not self._reasons:
+            return "no fingering satisfies the printed fingers"
+        deepest = max(self._reasons)
+        return self._reasons[deepest]
+
+    def deepest_failure(self) -> int | None:
+        """Index of the deepest onset group at which some extension failed."""
+        return max(self._reasons) if self._reasons else None
+
+    # -- actions ----------------------------------------------------------------------------
+
+    def _chord_fingerings(self, group: tuple[Touch, ...]) -> list[tuple[int, ...]]:
+        """Finger assignments of a group in pitch order that the hand can span flat."""
+        options = []
+        for chosen in combinations(range(1, 6), len(group)):
+            fingers = chosen if self.hand is Hand.RIGHT else tuple(reversed(chosen))
+            if self.respect_printed and any(t.finger is not None and t.finger != f for t, f in zip(group, fingers)):
+                continue
+            if not self._spannable(group, fingers):
+                continue
+            options.append(fingers)
+        return options
+
+    def _spannable(self, group, fingers) -> bool:
+        xs = [key_center_x(t.pitch) for t in group]
+        for a in range(len(group)):
+            for b in range(a + 1, len(group)):
+                if abs(xs[b] - xs[a]) > self.spans[fingers[a] - 1, fingers[b] - 1]:
+                    return False
+        return True
+
+
+class _Finished:
+    """A goal: every group placed and the last stretch integrated."""
+
+    __slots__ = ("state",)
+
+    def __init__(self, state: HandState):
+        self.state = state

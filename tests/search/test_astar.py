@@ -1,0 +1,89 @@
+"""The generic best-first search on toy graphs (no piano knowledge)."""
+
+import pytest
+
+from pianofinger.errors import NoFingeringError
+from pianofinger.search.astar import SearchCounts, best_first
+
+
+class Graph:
+    """A weighted directed graph as a search problem: states are node names."""
+
+    def __init__(self, edges, start, goal, h=None, depth=None):
+        self.edges = edges
+        self._start = start
+        self.goal = goal
+        self.h = h or {}
+        self._depth = depth or {}
+
+    def start(self):
+        return self._start
+
+    def successors(self, state):
+        for target, cost in self.edges.get(state, []):
+            yield f"{state}->{target}", target, cost
+
+    def is_goal(self, state):
+        return state == self.goal
+
+    def heuristic(self, state):
+        return self.h.get(state, 0.0)
+
+    def key(self, state):
+        return state
+
+    def depth(self, state):
+        return self._depth.get(state, 0)
+
+    def dead_end(self):
+        return f"{self.goal} cannot be reached"
+
+
+def path_of(node):
+    return [action.split("->")[1] for action in node.path()]
+
+
+def test_cheapest_path_beats_fewest_edges():
+    graph = Graph({"a": [("b", 1), ("d", 10)], "b": [("c", 1)], "c": [("d", 1)]}, "a", "d")
+    (best,) = best_first(graph)
+    assert path_of(best) == ["b", "c", "d"]
+    assert best.cost == 3
+
+
+def test_admissible_heuristic_keeps_the_optimum():
+    edges = {"s": [("a", 2), ("b", 1)], "a": [("g", 2)], "b": [("g", 5)]}
+    graph = Graph(edges, "s", "g", h={"a": 2, "b": 1})
+    (best,) = best_first(graph)
+    assert path_of(best) == ["a", "g"] and best.cost == 4
+
+
+def test_k_best_paths_in_order():
+    edges = {"s": [("a", 1), ("b", 2), ("c", 3)], "a": [("g", 1)], "b": [("g", 1)], "c": [("g", 1)]}
+    nodes = best_first(Graph(edges, "s", "g"), k=3)
+    assert [n.cost for n in nodes] == [2, 3, 4]
+    assert [path_of(n) for n in nodes] == [["a", "g"], ["b", "g"], ["c", "g"]]
+
+
+def test_states_with_one_key_are_expanded_once():
+    # a diamond: "m" is reached twice; its successors are generated once
+    edges = {"s": [("a", 1), ("b", 2)], "a": [("m", 1)], "b": [("m", 1)], "m": [("g", 1)]}
+    counts = SearchCounts()
+    (best,) = best_first(Graph(edges, "s", "g"), counts=counts)
+    assert best.cost == 3
+    assert counts.merged == 1
+
+
+def test_no_path_raises_with_the_reason():
+    with pytest.raises(NoFingeringError, match="z cannot be reached"):
+        best_first(Graph({"a": [("b", 1)]}, "a", "z"))
+
+
+def test_budget_bounds_expansions_per_depth():
+    # the cheap first steps lead to dear endings: the exact search finds x4, a budget of 2 cannot
+    edges = {"s": [(f"x{i}", i + 1) for i in range(5)], **{f"x{i}": [("g", 10 - 2 * i)] for i in range(5)}}
+    depth = {"s": 0, **{f"x{i}": 1 for i in range(5)}, "g": 2}
+    exact = best_first(Graph(edges, "s", "g", depth=depth))[0]
+    counts = SearchCounts()
+    bounded = best_first(Graph(edges, "s", "g", depth=depth), budget=2, counts=counts)[0]
+    assert exact.cost == 7 and path_of(exact) == ["x4", "g"]
+    assert bounded.cost == 10 and counts.expanded == 3 and counts.pruned == 3

@@ -1,0 +1,121 @@
+"""The fingering problem: A* against exhaustive search, constraints, unplayable passages."""
+
+import math
+
+import numpy as np
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from pianofinger.evaluator.params import DEFAULT_PARAMS
+from pianofinger.evaluator.passage import PassageEvaluator
+from pianofinger.hand import hand_model
+from pianofinger.search import find_fingering, find_hand_fingering
+from pianofinger.search.astar import best_first
+from pianofinger.search.problem import FingeringProblem, flat_pair_spans
+from pianofinger.touches import Hand, Touch, check_touches, make_piece
+
+MODEL = hand_model("M")
+
+
+def passage(notes, hand=Hand.RIGHT):
+    """Touches from (pitches, duration s, liaison) per onset group, one after another."""
+    touches, t = [], 0.0
+    for pitches, duration, liaison in notes:
+        touches += [Touch(0, p, t, t + duration, 0.6, liaison, hand) for p in pitches]
+        t += duration
+    return check_touches(touches)
+
+
+def exhaustive_minimum(touches, hand=Hand.RIGHT):
+    """The cheapest complete fingering by trying every action sequence (shared pose cache)."""
+    evaluator = PassageEvaluator(touches, hand, MODEL, DEFAULT_PARAMS)
+    actions = FingeringProblem(touches, hand, MODEL, DEFAULT_PARAMS, evaluator=evaluator)._actions
+    best = math.inf
+
+    def walk(state, cost):
+        nonlocal best
+        if state.groups == len(actions):
+            final = evaluator.finish(state)
+            if final.state is not None:
+                best = min(best, cost + final.cost)
+            return
+        for fingers in actions[state.groups]:
+            step = evaluator.extend(state, fingers)
+            if step.state is not None:
+                walk(step.state, cost + step.cost)
+
+    walk(evaluator.start(), 0.0)
+    return best
+
+
+group = st.tuples(
+    st.lists(st.integers(57, 72), min_size=1, max_size=2, unique=True).map(sorted),
+    st.sampled_from([0.2, 0.3, 0.5]),
+    st.sampled_from([0.0, 0.5, 1.0]),
+)
+
+
+@settings(max_examples=6, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
+@given(st.lists(group, min_size=2, max_size=3))
+def test_uniform_cost_search_finds_the_exhaustive_minimum(notes):
+    touches = passage(notes)
+    expected = exhaustive_minimum(touches)
+    problem = FingeringProblem(touches, Hand.RIGHT, MODEL, DEFAULT_PARAMS, heuristic_weight=0.0)
+    if math.isinf(expected):
+        return  # nothing playable: the search must fail too, tested below
+    (best,) = best_first(problem, budget=None)
+    assert math.isclose(best.cost, expected, rel_tol=1e-12, abs_tol=1e-12)
+
+
+def test_k_best_are_distinct_and_ordered():
+    touches = passage([([60], 0.3, 1.0), ([62], 0.3, 1.0), ([64], 0.3, 1.0)])
+    result = find_hand_fingering(touches, Hand.RIGHT, MODEL, DEFAULT_PARAMS, alternatives=3, budget=None)
+    costs = [result.cost] + [cost for _, cost in result.alternatives]
+    assert costs == sorted(costs) and len(result.alternatives) == 3
+    fingerings = {result.fingers} | {fingers for fingers, _ in result.alternatives}
+    assert len(fingerings) == 4
+
+
+def test_printed_fingers_are_kept():
+    touches = passage([([60], 0.3, 1.0), ([62], 0.3, 1.0), ([64], 0.3, 1.0), ([65], 0.3, 1.0)])
+    touches = check_touches([t if t.pitch != 64 else Touch(0, 64, t.start, t.end, 0.6, 1.0, Hand.RIGHT, finger=1)
+                             for t in touches])
+    kept = find_hand_fingering(touches, Hand.RIGHT, MODEL, DEFAULT_PARAMS)
+    assert kept.fingers[2] == 1
+    free = find_hand_fingering(touches, Hand.RIGHT, MODEL, DEFAULT_PARAMS, respect_printed=False)
+    assert free.cost <= kept.cost
+
+
+def test_chord_fingers_follow_pitch_order_in_each_hand():
+    right = find_hand_fingering(passage([([60, 64, 67], 0.5, 0.5)]), Hand.RIGHT, MODEL, DEFAULT_PARAMS)
+    left = find_hand_fingering(passage([([48, 52, 55], 0.5, 0.5)], Hand.LEFT), Hand.LEFT, MODEL, DEFAULT_PARAMS)
+    assert list(right.fingers) == sorted(right.fingers)
+    assert list(left.fingers) == sorted(left.fingers, reverse=True)
+
+
+def test_unplayable_chords_are_left_unfingered_with_a_warning(caplog):
+    notes = [([60], 0.3, 0.5), ([48, 72], 0.5, 0.5), ([60, 62, 64, 65, 67, 69], 0.5, 0.5), ([64], 0.3, 0.5)]
+    touches = passage(notes)
+    piece = make_piece(touches, None, "test")
+    with caplog.at_level("WARNING", logger="pianofinger"):
+        result = find_fingering(piece, hands=(Hand.RIGHT,)).right
+    by_pitch = {(t.start, t.pitch): f for t, f in zip(result.touches, result.fingers)}
+    assert by_pitch[(0.3, 48)] is None and by_pitch[(0.3, 72)] is None
+    assert all(by_pitch[(0.8, p)] is None for p in (60, 62, 64, 65, 67, 69))
+    assert by_pitch[(0.0, 60)] is not None and by_pitch[(1.3, 64)] is not None
+    messages = " ".join(result.warnings)
+    assert "wider than the hand can span" in messages and "6 notes at once" in messages
+
+
+def test_the_search_is_deterministic():
+    touches = passage([([60], 0.25, 1.0), ([64], 0.25, 1.0), ([62], 0.25, 1.0), ([67], 0.25, 1.0), ([65], 0.5, 0.5)])
+    first = find_hand_fingering(touches, Hand.RIGHT, MODEL, DEFAULT_PARAMS)
+    second = find_hand_fingering(touches, Hand.RIGHT, MODEL, DEFAULT_PARAMS)
+    assert first.fingers == second.fingers and first.cost == second.cost
+
+
+def test_flat_pair_spans_reach_an_octave_with_thumb_and_little_finger():
+    spans = flat_pair_spans(MODEL)
+    assert np.allclose(spans, spans.T)
+    assert spans[0, 4] > 0.1645  # an octave between key centres
+    assert spans[3, 4] < spans[0, 4]
