@@ -6,6 +6,8 @@ import click
 
 from pianofinger import __version__
 
+from .annotate import annotate
+from .batch import batch
 from .evaluate import evaluate
 from .touches import touches
 
@@ -18,5 +20,7 @@ def main() -> None:
 
 main.add_command(touches)
 main.add_command(evaluate)
+main.add_command(annotate)
+main.add_command(batch)
 
 __all__ = ["main"]

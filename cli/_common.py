@@ -118,3 +118,25 @@ def model_options(func):
         help="Hand size: S, M, L or the flat thumb-to-little span in cm.",
     )(func)
     return func
+
+
+class Progress:
+    """A one-line progress display on stderr for long searches (silent when not a terminal)."""
+
+    def __init__(self, label: str, enabled: bool):
+        self.label = label
+        self.enabled = enabled
+        self._shown = ""
+
+    def __call__(self, hand, done: int, total: int) -> None:
+        if not self.enabled:
+            return
+        text = f"{self.label}: {hand.value} hand {done}/{total} onsets"
+        if text != self._shown:
+            click.echo(f"\r{text}", err=True, nl=False)
+            self._shown = text
+
+    def close(self) -> None:
+        """Clear the line."""
+        if self.enabled and self._shown:
+            click.echo("\r" + " " * len(self._shown) + "\r", err=True, nl=False)

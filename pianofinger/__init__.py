@@ -15,6 +15,9 @@ load_params(path) -- ModelParams from a TOML file
 hand_model(size) -- the hand for "S", "M", "L" or a thumb-little span in cm
 parse_fingering(text) -- "14 25" / "(14)(25)" / "1,4 2,5" -> finger groups
 fingers_from_groups(touches, groups) -- per-touch fingers from per-onset groups
+find_fingering(piece, ...) -- best-first search: a Fingering of both hands
+annotate_file(path, output=None, ...) -- load, search and write a fingered score (an Annotation)
+Fingering, HandFingering, SearchStats -- the search's results
 PianofingerError, ScoreError, UnsupportedFormatError, FingeringError,
 NoFingeringError, PoseError, ParameterError -- errors a user can cause
 """
@@ -43,6 +46,12 @@ _LAZY = {
     "load_params": "pianofinger.evaluator",
     "hand_model": "pianofinger.hand",
     "parse_fingering": "pianofinger.fingering",
+    "Fingering": "pianofinger.fingering",
+    "HandFingering": "pianofinger.fingering",
+    "SearchStats": "pianofinger.fingering",
+    "find_fingering": "pianofinger.search",
+    "annotate_file": "pianofinger.annotate",
+    "Annotation": "pianofinger.annotate",
 }
 
 
@@ -60,9 +69,12 @@ except PackageNotFoundError:  # running from a source tree that is not installed
     __version__ = "0.0.0"
 
 __all__ = [
+    "Annotation",
     "Evaluation",
+    "Fingering",
     "FingeringError",
     "Hand",
+    "HandFingering",
     "ModelParams",
     "Motion",
     "NoFingeringError",
@@ -72,10 +84,13 @@ __all__ = [
     "Piece",
     "PoseError",
     "ScoreError",
+    "SearchStats",
     "Touch",
     "UnsupportedFormatError",
     "__version__",
+    "annotate_file",
     "evaluate_fingering",
+    "find_fingering",
     "fingers_from_groups",
     "hand_model",
     "load_params",

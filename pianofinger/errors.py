@@ -38,6 +38,10 @@ class PoseError(PianofingerError):
     """The hand could not be posed where a pose was required."""
 
 
+class MissingDependencyError(PianofingerError, ImportError):
+    """An optional extra is not installed; the message says which and how to install it."""
+
+
 class ParameterError(PianofingerError, ValueError):
     """A parameters file (TOML) is unreadable or names unknown parameters."""
 

@@ -32,10 +32,10 @@ class CostTerm:
 #: The terms of G, in the order of the kernel's output vector.
 COST_TERMS: dict[str, CostTerm] = {
     "thumb_crossing": CostTerm(
-        0, 40.0, "m", "thumb passing under/over a finger: horizontal overlap of the tips (Kim 4.1.1, moderate)"
+        0, 40.0, "m", "thumb passing under/over a playing finger: horizontal overlap of the tips (Kim 4.1.1, moderate)"
     ),
     "finger_crossing": CostTerm(
-        1, 400.0, "m", "crossings among fingers 2-5: summed horizontal overlap of the tips (Kim 4.1.1, heavy)"
+        1, 400.0, "m", "crossings among playing fingers 2-5: summed horizontal overlap of the tips (Kim 4.1.1, heavy)"
     ),
     "weak_finger": CostTerm(2, 1.0, "1", "use of the weak fingers 4 and 5 while they touch a key (Kim 4.1.1)"),
     "wrist_azimuth": CostTerm(3, 2.0, "1", "sin^2 of the wrist azimuth: the hand square to the keyboard (Kim 4.1.2)"),
@@ -104,11 +104,14 @@ def term_kernel(points, tip_dirs, touching, nonidle, hard, wrist, postures, neut
     """
     out = np.zeros(N_POSE_TERMS)
     tips = points[:, 3, :]
+    # crossings count between fingers that are playing: idle ones move out of the way
     for j in range(1, 5):
-        out[0] += max(0.0, tips[0, 0] - tips[j, 0])
+        if nonidle[0] and nonidle[j]:
+            out[0] += max(0.0, tips[0, 0] - tips[j, 0])
     for i in range(1, 5):
         for j in range(i + 1, 5):
-            out[1] += max(0.0, tips[i, 0] - tips[j, 0])
+            if nonidle[i] and nonidle[j]:
+                out[1] += max(0.0, tips[i, 0] - tips[j, 0])
     for d in range(5):
         if touching[d]:
             out[2] += weak_w[d]
@@ -152,7 +155,8 @@ def cost_terms(points, tip_dirs, touching, nonidle, hard, wrist, postures, neutr
     over_keys = over_keys * over_keys * (3.0 - 2.0 * over_keys)
     height = tips[:, 2] - surface
     key_pen = np.where(height < params.key_clearance, over_keys * (1.0 - height / params.key_clearance) ** 2, 0.0)
-    pair_cross = np.maximum(0.0, x[:, None] - x[None, :])[upper]
+    playing = nonidle[:, None] & nonidle[None, :]
+    pair_cross = np.where(playing, np.maximum(0.0, x[:, None] - x[None, :]), 0.0)[upper]
     thumb_pairs = upper[0] == 0
     values = {
         "thumb_crossing": pair_cross[thumb_pairs].sum(),

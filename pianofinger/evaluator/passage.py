@@ -40,13 +40,14 @@ TARGET_GRID = 2.5e-4
 class HandState:
     """The hand after the first ``groups`` onset groups.
 
-    ``plans`` holds each finger's latest touch plan; ``last_sample`` the time (s)
-    and wrist pose (6,) of the last sampled instant, for the hand-motion term.
+    ``plans`` holds each finger's latest touch plan; ``last_sample`` the time (s),
+    wrist pose (6,) and configuration key of the last sampled instant, for the
+    hand-motion term.
     """
 
     groups: int
     plans: tuple[TouchPlan | None, ...]
-    last_sample: tuple[float, np.ndarray] | None = None
+    last_sample: tuple[float, np.ndarray, tuple] | None = None
 
 
 @dataclass(frozen=True, slots=True)
@@ -227,7 +228,7 @@ class PassageEvaluator:
             wrist = solution.wrist
             if last is not None and t > last[0]:
                 raw[motion] += wrist_displacement(wrist, last[1]) / max(t - last[0], 1e-3)
-            last = (t, wrist)
+            last = (t, wrist, config.key())
             seen.append((t, solution.cost))
         terms = self.solver.weights * raw
         state = HandState(after.groups, after.plans, last)

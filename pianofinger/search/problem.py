@@ -23,7 +23,7 @@ import numpy as np
 
 from pianofinger.evaluator.kinematics import digit_chain
 from pianofinger.evaluator.params import ModelParams
-from pianofinger.evaluator.passage import HandState, PassageEvaluator, configuration_at
+from pianofinger.evaluator.passage import HandState, PassageEvaluator
 from pianofinger.hand import HandModel
 from pianofinger.keyboard import key_center_x
 from pianofinger.touches import Hand, Touch
@@ -112,10 +112,7 @@ class FingeringProblem:
         recent = tuple(
             p.index if p is not None and p.t_idle > horizon else None for p in state.plans
         )
-        last = None
-        if state.last_sample is not None:
-            plans = [p for p in state.plans if p is not None]
-            last = configuration_at(state.last_sample[0], plans).key()
+        last = state.last_sample[2] if state.last_sample is not None else None
         return (k, recent, last)
 
     def dead_end(self) -> str:
