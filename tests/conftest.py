@@ -3,9 +3,21 @@
 from __future__ import annotations
 
 import os
+import warnings
 from pathlib import Path
 
 import pytest
+
+# When a hypothesis test fails, its pytest plugin imports hypothesis.extra._patching (libcst ->
+# typing_inspect -> mypy_extensions), which warns DeprecationWarning at import; with
+# filterwarnings = error that turns a plain test failure into an INTERNALERROR of the whole run.
+# Import it once here, with that warning silenced, so failures are reported as failures.
+with warnings.catch_warnings():
+    warnings.simplefilter("ignore", DeprecationWarning)
+    try:
+        import hypothesis.extra._patching  # noqa: F401
+    except ImportError:
+        pass
 
 FIXTURES = Path(__file__).resolve().parents[1] / "fixtures"
 

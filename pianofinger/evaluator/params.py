@@ -105,20 +105,33 @@ def load_params(path) -> ModelParams:
     if unknown:
         raise ParameterError(located(path, f"unknown parameters: {', '.join(unknown)}"))
     weights = data.pop("weights", {})
+    if not isinstance(weights, dict):
+        raise ParameterError(located(path, "weights: expected a [weights] table"))
     bad = sorted(set(weights) - set(COST_TERMS))
     if bad:
         raise ParameterError(located(path, f"unknown cost terms: {', '.join(bad)}"))
-    values = {}
-    for name, value in data.items():
-        default = getattr(DEFAULT_PARAMS, name)
-        if isinstance(default, tuple):
-            if not isinstance(value, list) or len(value) != len(default):
-                raise ParameterError(located(path, f"{name}: expected a list of {len(default)} numbers"))
-            value = tuple(float(v) for v in value)
-        elif isinstance(default, (int, float)) and not isinstance(value, (int, float)):
-            raise ParameterError(located(path, f"{name}: expected a number, got {value!r}"))
-        values[name] = type(default)(value) if not isinstance(default, tuple) else value
-    return ModelParams(**values, weights={k: float(v) for k, v in weights.items()})
+    values = {name: _checked(path, name, value, getattr(DEFAULT_PARAMS, name)) for name, value in data.items()}
+    checked_weights = {name: _checked(path, f"weights.{name}", value, 0.0) for name, value in weights.items()}
+    return ModelParams(**values, weights=checked_weights)
+
+
+def _is_number(value) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
+
+
+def _checked(path, name: str, value, default):
+    """``value`` converted to the type of ``default``, or ParameterError naming the file and key."""
+    if isinstance(default, tuple):
+        if not isinstance(value, list) or len(value) != len(default) or not all(map(_is_number, value)):
+            raise ParameterError(located(path, f"{name}: expected a list of {len(default)} numbers, got {value!r}"))
+        return tuple(float(v) for v in value)
+    if isinstance(default, int) and not isinstance(default, bool):
+        if not isinstance(value, int) or isinstance(value, bool):
+            raise ParameterError(located(path, f"{name}: expected a whole number, got {value!r}"))
+        return value
+    if not _is_number(value):
+        raise ParameterError(located(path, f"{name}: expected a number, got {value!r}"))
+    return float(value)
 
 
 def params_to_toml(params: ModelParams) -> str:

@@ -174,7 +174,7 @@ def plan_touch(
             start_point = origin
             rested = False
             flight = touch.start - t_prefly
-            if distance > 0 and (flight <= 0 or distance / flight > params.max_tip_speed):
+            if distance > 0 and (flight <= 0 or distance > params.max_tip_speed * flight * (1.0 + 1e-9)):
                 raise InfeasibleTouch(
                     f"finger {finger} cannot fly from {pitch_name(previous.pitch)} to {pitch_name(touch.pitch)} "
                     f"in {max(flight, 0) * 1000:.0f} ms"

@@ -1,0 +1,129 @@
+"""The model parameters (pianofinger.evaluator.params): TOML round trip and errors."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from pianofinger.errors import ParameterError
+from pianofinger.evaluator.costs import COST_TERMS
+from pianofinger.evaluator.params import DEFAULT_PARAMS, ModelParams, load_params, params_to_toml
+
+FIELDS = [f.name for f in dataclasses.fields(ModelParams) if f.name != "weights"]
+
+
+def assert_same(a: ModelParams, b: ModelParams):
+    for name in FIELDS:
+        assert getattr(a, name) == getattr(b, name), name
+        assert type(getattr(a, name)) is type(getattr(b, name)), name
+    for name in COST_TERMS:
+        assert a.weight(name) == b.weight(name), name
+
+
+def write(tmp_path, text: str, name="params.toml"):
+    path = tmp_path / name
+    path.write_text(text, encoding="utf-8")
+    return path
+
+
+def test_defaults_round_trip(tmp_path):
+    assert_same(load_params(write(tmp_path, params_to_toml(DEFAULT_PARAMS))), DEFAULT_PARAMS)
+
+
+def test_an_empty_file_gives_the_defaults(tmp_path):
+    assert_same(load_params(write(tmp_path, "")), DEFAULT_PARAMS)
+
+
+def test_weights_default_to_the_table():
+    assert all(DEFAULT_PARAMS.weight(name) == term.default_weight for name, term in COST_TERMS.items())
+    assert ModelParams(weights={"reach": 5.0}).weight("reach") == 5.0
+
+
+finite = st.floats(-1e6, 1e6, allow_nan=False, allow_infinity=False)
+positive = st.floats(1e-6, 10.0, allow_nan=False)
+
+
+@settings(
+    max_examples=100, derandomize=True, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+)
+@given(
+    tip_speed=positive,
+    push_constant=positive,
+    white_contact_y=st.tuples(*[finite] * 5),
+    wrist_height=st.tuples(finite, finite),
+    pose_max_iterations=st.integers(1, 1000),
+    weights=st.dictionaries(st.sampled_from(sorted(COST_TERMS)), st.floats(0.0, 1e6, allow_nan=False)),
+)
+def test_any_values_round_trip(tmp_path, tip_speed, push_constant, white_contact_y, wrist_height,
+                               pose_max_iterations, weights):
+    params = ModelParams(
+        tip_speed=tip_speed,
+        push_constant=push_constant,
+        white_contact_y=white_contact_y,
+        wrist_height=wrist_height,
+        pose_max_iterations=pose_max_iterations,
+        weights=weights,
+    )
+    assert_same(load_params(write(tmp_path, params_to_toml(params))), params)
+
+
+def test_integers_are_accepted_for_floats(tmp_path):
+    params = load_params(write(tmp_path, "tip_speed = 1\nwrist_y = [-1, 0]\n[weights]\nreach = 2\n"))
+    assert params.tip_speed == 1.0 and isinstance(params.tip_speed, float)
+    assert params.wrist_y == (-1.0, 0.0)
+    assert params.weight("reach") == 2.0
+
+
+def test_unknown_parameter_names_the_file(tmp_path):
+    path = write(tmp_path, "tip_speed = 0.3\nfinger_speed = 1.0\n", "mine.toml")
+    with pytest.raises(ParameterError, match="finger_speed") as info:
+        load_params(path)
+    assert str(path) in str(info.value)
+
+
+def test_unknown_cost_term_names_the_file(tmp_path):
+    path = write(tmp_path, "[weights]\nhappiness = 1.0\n", "weights.toml")
+    with pytest.raises(ParameterError, match="happiness") as info:
+        load_params(path)
+    assert str(path) in str(info.value)
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        'tip_speed = "fast"',
+        "tip_speed = [0.3]",
+        "tip_speed = true",
+        "white_contact_y = 0.04",
+        "white_contact_y = [0.02, 0.04]",
+        'white_contact_y = [0.02, 0.04, 0.04, 0.04, "x"]',
+        "wrist_y = [-0.2, 0.0, 0.1]",
+        'pose_max_iterations = "many"',
+        "pose_max_iterations = 2.5",
+        'weights = 3.0',
+        '[weights]\nreach = "high"',
+    ],
+)
+def test_bad_value_types_raise_parameter_error(tmp_path, text):
+    path = write(tmp_path, text + "\n", "bad.toml")
+    with pytest.raises(ParameterError) as info:
+        load_params(path)
+    assert str(path) in str(info.value)
+
+
+def test_not_toml_and_missing_file(tmp_path):
+    with pytest.raises(ParameterError, match="TOML"):
+        load_params(write(tmp_path, "tip_speed = = 3\n"))
+    missing = tmp_path / "nowhere.toml"
+    with pytest.raises(ParameterError) as info:
+        load_params(missing)
+    assert str(missing) in str(info.value)
+
+
+def test_parameter_error_is_a_user_error():
+    from pianofinger.errors import PianofingerError
+
+    assert issubclass(ParameterError, PianofingerError)
