@@ -119,16 +119,19 @@ class PassageEvaluator:
         Which hand plays them (the left is mirrored).
     model : HandModel
     params : ModelParams
+    cache : dict, optional
+        Pose solutions by configuration key, to share between evaluators of the
+        same hand, model and parameters.
     """
 
-    def __init__(self, touches, hand: Hand, model: HandModel, params: ModelParams):
+    def __init__(self, touches, hand: Hand, model: HandModel, params: ModelParams, cache: dict | None = None):
         self.hand = hand
         self.mirrored = hand is Hand.LEFT
         self.params = params
         self.solver = PoseSolver(model, params)
         self.groups: list[tuple[Touch, ...]] = group_members(touches)
         self.onsets = [group[0].start for group in self.groups]
-        self.cache: dict[tuple, PoseSolution] = {}
+        self.cache: dict[tuple, PoseSolution] = {} if cache is None else cache
         self.solves = 0
         self.lookups = 0
 

@@ -11,6 +11,7 @@ from pianofinger.evaluator.params import DEFAULT_PARAMS, ModelParams
 from pianofinger.fingering import Fingering, HandFingering, SearchStats
 from pianofinger.hand import HandModel, hand_model
 from pianofinger.search.astar import SearchCounts, best_first
+from pianofinger.evaluator.passage import PassageEvaluator
 from pianofinger.search.problem import FingeringProblem
 from pianofinger.timeline import group_members
 from pianofinger.touches import Hand, Piece, pitch_name
@@ -97,11 +98,14 @@ def find_hand_fingering(touches, hand: Hand, model: HandModel, params: ModelPara
             skipped.add(k)
             warnings.append(_unplayable(group, f"{len(group)} notes at once in one hand"))
     counts = SearchCounts()
+    poses: dict = {}  # pose solutions, kept when a search is rerun without an unplayable passage
+    work = [0, 0]  # pose solves and lookups over all attempts
     while True:
         kept = [t for k, g in enumerate(groups) if k not in skipped for t in g]
         if not kept:
-            return _hand_result(hand, touches, {}, {}, 0.0, warnings, (), counts, None, began)
-        problem = FingeringProblem(kept, hand, model, params, heuristic_weight, respect_printed)
+            return _hand_result(hand, touches, {}, {}, 0.0, warnings, (), counts, work, began)
+        evaluator = PassageEvaluator(kept, hand, model, params, cache=poses)
+        problem = FingeringProblem(kept, hand, model, params, heuristic_weight, respect_printed, evaluator)
         empty = [k for k, options in enumerate(problem._actions) if not options]
         if empty:
             for k in empty:
@@ -113,6 +117,8 @@ def find_hand_fingering(touches, hand: Hand, model: HandModel, params: ModelPara
             report = (lambda depth: progress(min(depth, len(groups)), len(groups))) if progress else None
             nodes = best_first(problem, k=1 + alternatives, budget=budget, counts=counts, progress=report)
         except NoFingeringError as err:
+            work[0] += evaluator.solves
+            work[1] += evaluator.lookups
             failed = problem.deepest_failure()
             if failed is None or len(skipped) >= MAX_UNPLAYABLE:
                 raise NoFingeringError(f"{hand.value} hand: {err}") from None
@@ -125,8 +131,9 @@ def find_hand_fingering(touches, hand: Hand, model: HandModel, params: ModelPara
         best = nodes[0]
         fingers, shares = _read_path(best, problem)
         others = tuple((_fingers_in_order(touches, _read_path(n, problem)[0]), n.cost) for n in nodes[1:])
-        return _hand_result(hand, touches, fingers, shares, best.cost, warnings, others, counts,
-                            problem.evaluator, began)
+        work[0] += evaluator.solves
+        work[1] += evaluator.lookups
+        return _hand_result(hand, touches, fingers, shares, best.cost, warnings, others, counts, work, began)
 
 
 def _read_path(node, problem: FingeringProblem):
@@ -150,10 +157,10 @@ def _fingers_in_order(touches, fingers: dict) -> tuple:
     return tuple(fingers.get(t.index) for t in touches)
 
 
-def _hand_result(hand, touches, fingers, shares, cost, warnings, others, counts, evaluator, began):
+def _hand_result(hand, touches, fingers, shares, cost, warnings, others, counts, work, began):
     stats = SearchStats(
         expanded=counts.expanded, generated=counts.generated, merged=counts.merged, pruned=counts.pruned,
-        pose_solves=evaluator.solves if evaluator else 0, pose_lookups=evaluator.lookups if evaluator else 0,
+        pose_solves=work[0], pose_lookups=work[1],
         seconds=time.perf_counter() - began,
     )
     return HandFingering(

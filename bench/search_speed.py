@@ -1,0 +1,109 @@
+"""Whole pieces end to end: seconds, notes per second, pose solves and cache hit rate, growth
+with length, and pianoplayer 3.0.2 on the same scores (not a test; results go to
+docs/benchmarks.md).
+
+    python bench/search_speed.py [--pianoplayer PATH] [--pig-dir DIR] [--pieces NAME ...]
+
+``--pianoplayer`` is the ``pianoplayer`` script of a separate virtual environment
+(``python -m venv /tmp/ppvenv && /tmp/ppvenv/bin/pip install pianoplayer==3.0.2``);
+pianoplayer is never a dependency of ours.
+"""
+
+from __future__ import annotations
+
+import argparse
+import subprocess
+import sys
+import tempfile
+import time
+from dataclasses import replace
+from pathlib import Path
+
+from pianofinger import annotate_file, load_piece
+from pianofinger.search import find_fingering
+from pianofinger.touches import check_touches, make_piece
+
+ROOT = Path(__file__).resolve().parents[1]
+CORPUS = {
+    "maple_leaf_rag": "joplin/maple_leaf_rag",
+    "k545_exposition": "mozart/k545/movement1_exposition",
+    "polonaise_op1n1": "schumann_clara/polonaise_op1n1",
+}
+
+
+def corpus_path(work: str) -> Path:
+    """A score bundled with music21."""
+    from music21 import corpus
+
+    return Path(str(corpus.getWork(work)))
+
+
+def time_pianofinger(path: Path, out_dir: Path) -> dict:
+    """Annotate ``path`` with pianofinger; seconds and search statistics."""
+    began = time.perf_counter()
+    result = annotate_file(path, out_dir / f"{path.stem}.pf{'.txt' if path.suffix == '.txt' else '.musicxml'}")
+    seconds = time.perf_counter() - began
+    right, left = result.fingering.right.stats, result.fingering.left.stats
+    solves, lookups = right.pose_solves + left.pose_solves, right.pose_lookups + left.pose_lookups
+    return {"notes": result.notes, "fingered": result.fingered, "seconds": seconds,
+            "solves": solves, "lookups": lookups, "hit": 1 - solves / lookups if lookups else 0.0}
+
+
+def time_pianoplayer(executable: str, path: Path, out_dir: Path) -> float | None:
+    """Seconds pianoplayer takes on ``path`` (None if it fails)."""
+    began = time.perf_counter()
+    done = subprocess.run([executable, str(path), "-o", str(out_dir / f"{path.stem}.pp.xml"), "--quiet", "-z"],
+                          capture_output=True, text=True, check=False)
+    if done.returncode != 0:
+        print(f"pianoplayer failed on {path}: {done.stderr.strip()[-300:]}", file=sys.stderr)
+        return None
+    return time.perf_counter() - began
+
+
+def growth(path: Path, repeats=(1, 2, 4)) -> list[tuple[int, int, float]]:
+    """(repeats, notes, seconds) of the search on a piece played 1x, 2x, 4x in a row."""
+    piece = load_piece(path)
+    length = max(t.end for t in piece.right + piece.left)
+    rows = []
+    for n in repeats:
+        touches = [replace(t, start=t.start + i * length, end=t.end + i * length)
+                   for i in range(n) for t in piece.right + piece.left]
+        longer = make_piece(check_touches(touches), path, "musicxml")
+        began = time.perf_counter()
+        find_fingering(longer)
+        rows.append((n, longer.note_count, time.perf_counter() - began))
+    return rows
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--pianoplayer", help="pianoplayer executable of a separate venv")
+    parser.add_argument("--pig-dir", type=Path, default=ROOT.parent / "shared" / "data" / "pig")
+    parser.add_argument("--pieces", nargs="*", default=list(CORPUS) + ["pig_001", "growth"])
+    args = parser.parse_args()
+    scores = {name: corpus_path(work) for name, work in CORPUS.items()}
+    pig = args.pig_dir / "FingeringFiles" / "001-1_fingering.txt"
+    if pig.exists():
+        scores["pig_001"] = pig
+    find_fingering(load_piece(ROOT / "fixtures" / "chords.musicxml"))  # load the compiled kernels first
+    print("| piece | notes | pianofinger s | notes/s | pose solves | cache hits | pianoplayer s |")
+    print("|---|---:|---:|---:|---:|---:|---:|")
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp)
+        for name, path in scores.items():
+            if name not in args.pieces:
+                continue
+            ours = time_pianofinger(path, out)
+            theirs = time_pianoplayer(args.pianoplayer, path, out) if args.pianoplayer and path.suffix != ".txt" else None
+            theirs_text = f"{theirs:.1f}" if theirs is not None else "n/a"
+            print(f"| {name} | {ours['notes']} | {ours['seconds']:.1f} | {ours['notes'] / ours['seconds']:.1f} | "
+                  f"{ours['solves']} | {100 * ours['hit']:.0f} % | {theirs_text} |", flush=True)
+    if "growth" in args.pieces:
+        print("\n| repeats | notes | seconds | seconds per note |")
+        print("|---:|---:|---:|---:|")
+        for n, notes, seconds in growth(ROOT / "fixtures" / "demo_minuet.musicxml"):
+            print(f"| {n} | {notes} | {seconds:.1f} | {1000 * seconds / notes:.0f} ms |", flush=True)
+
+
+if __name__ == "__main__":
+    main()
