@@ -53,3 +53,4 @@ def annotate(score, output, hand_size, params_file, hands, alternatives, report,
             progress.close()
     click.echo(f"{score} -> {result.output}: {result.fingered} of {result.notes} notes fingered, "
                f"cost {result.cost:.1f}, {result.seconds:.1f} s")
+

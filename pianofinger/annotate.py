@@ -93,6 +93,8 @@ def annotate_file(
     kind = format_of(path, format)
     output = Path(output) if output is not None else default_output(path, kind)
     _check_output(path, kind, output)
+    if report is not None:
+        _check_report(Path(report), path, output)
     piece = load_piece(path, format=kind, tempo=tempo, split=split)
     fingering = find_fingering(
         piece, hands=hands, model=hand_model(hand_size), params=params, alternatives=alternatives,
@@ -125,3 +127,14 @@ def _check_output(path: Path, kind: str, output: Path) -> None:
                                          "expected .musicxml, .xml, .mxl or .txt"))
     if not output.parent.is_dir():
         raise ScoreError(located(output, "the output folder does not exist"))
+
+
+def _check_report(report: Path, path: Path, output: Path) -> None:
+    """Refuse, before the slow search, a report that would replace the score or the fingered
+    score, or that has no folder to go to."""
+    if report.resolve() == path.resolve():
+        raise ScoreError(located(report, "the report would overwrite the input; choose another --report"))
+    if report.resolve() == output.resolve():
+        raise ScoreError(located(report, "the report would overwrite the fingered score; choose another --report"))
+    if not report.parent.is_dir():
+        raise ScoreError(located(report, "the report folder does not exist"))

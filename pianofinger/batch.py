@@ -44,10 +44,11 @@ def find_scores(folder: Path, pattern: str = "*") -> list[Path]:
 
 def output_for(source: Path, folder: Path, out_folder: Path) -> Path:
     """The output of ``source``: the same relative path under ``out_folder``, the same format;
-    MIDI, which cannot carry fingers, becomes PIG text (``.txt``)."""
+    MIDI, which cannot carry fingers, becomes PIG text named after the whole file name
+    (``a.mid`` -> ``a.mid.txt``, so it never meets the output of a PIG file ``a.txt``)."""
     target = out_folder / source.relative_to(folder)
     if FORMAT_BY_SUFFIX[source.suffix.lower()] == "midi":
-        target = target.with_suffix(".txt")
+        target = target.with_name(target.name + ".txt")
     return target
 
 
