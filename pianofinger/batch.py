@@ -117,7 +117,8 @@ def run_batch(plan, *, jobs: int | None = None, scheduler: str | None = None,
 
 def _on_dask(address: str, work) -> Iterator[BatchItem]:
     try:
-        from distributed import Client, as_completed as dask_completed
+        from distributed import Client
+        from distributed import as_completed as dask_completed
     except ImportError as err:
         if err.name not in ("distributed", "dask"):
             raise

@@ -24,6 +24,7 @@ from pianofinger.evaluator.params import ModelParams
 from pianofinger.evaluator.powell import minimize_powell
 from pianofinger.hand import HandModel
 
+
 @dataclass(frozen=True, eq=False)
 class PoseSolution:
     """The optimised pose at one instant.
@@ -172,7 +173,10 @@ class PoseSolver:
                 best = candidate
         return best
 
-    def _solve_from(self, full, targets, nonidle, touching, hard, start_postures, anchor=None, anchor_rate=0.0):
+    def reduced_problem(self, full, targets, nonidle, touching, hard, start_postures=None, anchor=None,
+                        anchor_rate=0.0):
+        """What Powell is given: ``(args, x0, lower, upper, scales)`` over the free unknowns
+        (an idle thumb's and idle fingers' joints are free only when some are idle)."""
         lower, upper = self.bounds(targets, nonidle, full)
         full = np.clip(full, lower, upper)
         free_mask = np.ones(N_VARIABLES, dtype=bool)
@@ -183,10 +187,16 @@ class PoseSolver:
         free = np.flatnonzero(free_mask)
         q_start = np.array(self.model.neutral if start_postures is None else start_postures, dtype=float)
         args = self._args(full, free, nonidle, touching, hard, targets, q_start, anchor, anchor_rate)
-        x, _, converged, nfev = minimize_powell(
-            args, full[free], lower[free], upper[free], _SCALES[free],
-            self.params.pose_ftol, self.params.pose_max_iterations,
+        return args, full[free], lower[free], upper[free], _SCALES[free]
+
+    def _solve_from(self, full, targets, nonidle, touching, hard, start_postures, anchor=None, anchor_rate=0.0):
+        args, x0, lower, upper, scales = self.reduced_problem(
+            full, targets, nonidle, touching, hard, start_postures, anchor, anchor_rate
         )
+        x, _, converged, nfev = minimize_powell(
+            args, x0, lower, upper, scales, self.params.pose_ftol, self.params.pose_max_iterations
+        )
+        full, free = args[0], args[1]
         z = expand(x, full, free)
         terms, postures, residuals, points = pose_terms(z, args)
         return PoseSolution(

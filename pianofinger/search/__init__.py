@@ -8,10 +8,10 @@ from collections.abc import Callable
 
 from pianofinger.errors import NoFingeringError
 from pianofinger.evaluator.params import DEFAULT_PARAMS, ModelParams
+from pianofinger.evaluator.passage import PassageEvaluator
 from pianofinger.fingering import Fingering, HandFingering, SearchStats
 from pianofinger.hand import HandModel, hand_model
 from pianofinger.search.astar import SearchCounts, best_first
-from pianofinger.evaluator.passage import PassageEvaluator
 from pianofinger.search.problem import FingeringProblem
 from pianofinger.timeline import group_members
 from pianofinger.touches import Hand, Piece, pitch_name

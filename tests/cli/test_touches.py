@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 import json
-import random
 import logging
+import random
 import re
 import shutil
 import subprocess

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from scipy.optimize import minimize
 
-from pianofinger.evaluator.objective import N_VARIABLES, pose_objective
+from pianofinger.evaluator.objective import pose_objective
 from pianofinger.evaluator.params import DEFAULT_PARAMS
 from pianofinger.evaluator.pose import PoseSolver
 from pianofinger.evaluator.powell import minimize_powell
@@ -16,8 +16,6 @@ from pianofinger.evaluator.states import contact_point
 from pianofinger.hand import hand_model
 
 SOLVER = PoseSolver(hand_model("M"), DEFAULT_PARAMS)
-#: Longest first step along each unknown (m for the wrist position, rad for the rest), as the pose solver uses.
-SCALES = np.array([0.03, 0.03, 0.03, 0.3, 0.3, 0.3, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5])
 
 
 def configuration(keys: dict[int, int], flying: dict[int, tuple[float, float, float]] | None = None):
@@ -40,17 +38,8 @@ def problem(keys, flying=None, azimuth=0.0):
     """The reduced problem PoseSolver._solve_from hands to Powell: (args, x0, lower, upper, scales)."""
     targets, nonidle, touching, hard = configuration(keys, flying)
     full = SOLVER.start_guess(targets, nonidle, azimuth)
-    lower, upper = SOLVER.bounds(targets, nonidle, full)
-    full = np.clip(full, lower, upper)
-    free_mask = np.ones(N_VARIABLES, dtype=bool)
-    if nonidle[0]:
-        free_mask[9:12] = False
-    if nonidle[1:].all():
-        free_mask[6:9] = False
-    free = np.flatnonzero(free_mask)
-    q_start = np.array(SOLVER.model.neutral, dtype=float)
-    args = SOLVER._args(full, free, nonidle, touching, hard, targets, q_start)
-    return args, full[free].copy(), lower[free], upper[free], SCALES[free]
+    args, x0, lower, upper, scales = SOLVER.reduced_problem(full, targets, nonidle, touching, hard)
+    return args, x0.copy(), lower, upper, scales
 
 
 CASES = {
