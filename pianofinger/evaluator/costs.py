@@ -86,8 +86,9 @@ def _smoothstep(u):
 def key_surface_height(y):
     """Height (m) of the keyboard surface an idle fingertip must clear, at distance y (m).
 
-    0 over the front of the white keys, the black-key top behind the setback,
-    blended smoothly over 10 mm so the cost stays continuous.
+    0 over the front of the white keys and in front of them (the key slip, the
+    rail before the keys, is about as high as the white key tops), the black-key
+    top behind the setback, blended smoothly over 10 mm so the cost stays continuous.
     """
     return BLACK_KEY_HEIGHT * _smoothstep((y - (BLACK_KEY_SETBACK - 0.005)) / 0.01)
 
@@ -125,10 +126,9 @@ def term_kernel(points, tip_dirs, touching, nonidle, hard, wrist, postures, neut
                 out[5] += (1.0 - dist / tip_clear) ** 2
     for d in range(5):
         if not nonidle[d]:
-            over_keys = _smoothstep((tips[d, 1] + 0.01) / 0.01)
             height = tips[d, 2] - key_surface_height(tips[d, 1])
             if height < key_clear:
-                out[6] += over_keys * (1.0 - height / key_clear) ** 2
+                out[6] += (1.0 - height / key_clear) ** 2
     for d in range(5):
         for k in range(3):
             out[7] += (postures[d, k] - neutral[d, k]) ** 2
@@ -151,10 +151,8 @@ def cost_terms(points, tip_dirs, touching, nonidle, hard, wrist, postures, neutr
     sin2 = 1.0 - np.asarray(tip_dirs)[:, 2] ** 2
     y = tips[:, 1]
     surface = np.array([key_surface_height(v) for v in y])
-    over_keys = np.clip((y + 0.01) / 0.01, 0.0, 1.0)
-    over_keys = over_keys * over_keys * (3.0 - 2.0 * over_keys)
     height = tips[:, 2] - surface
-    key_pen = np.where(height < params.key_clearance, over_keys * (1.0 - height / params.key_clearance) ** 2, 0.0)
+    key_pen = np.where(height < params.key_clearance, (1.0 - height / params.key_clearance) ** 2, 0.0)
     playing = nonidle[:, None] & nonidle[None, :]
     pair_cross = np.where(playing, np.maximum(0.0, x[:, None] - x[None, :]), 0.0)[upper]
     thumb_pairs = upper[0] == 0

@@ -214,11 +214,6 @@ def test_wrist_turns_at_most_15_degrees_per_frame(name):
     assert turns.max() <= MAX_WRIST_TURN, f"{name}: {np.degrees(turns.max()):.1f} deg"
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="model limitation: at t = 3.39 s of bach_rh (m. 2, the thumb's pull on G4 ends while finger 2 "
-    "pushes A4) the wrist jumps 18.6 mm forward in one frame (1.1 m/s) to another minimum of G",
-)
 def test_wrist_moves_at_most_15_mm_per_frame():
     worst, text = worst_steps(wrist_shifts)
     assert worst <= MAX_WRIST_SHIFT, f"largest shift {worst * 1000:.1f} mm (values in m):\n{text}"
