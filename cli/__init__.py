@@ -6,9 +6,12 @@ import click
 
 from pianofinger import __version__
 
+from .animate import animate
 from .annotate import annotate
 from .batch import batch
+from .benchmark import benchmark
 from .evaluate import evaluate
+from .plot import plot
 from .touches import touches
 
 
@@ -22,5 +25,8 @@ main.add_command(touches)
 main.add_command(evaluate)
 main.add_command(annotate)
 main.add_command(batch)
+main.add_command(plot)
+main.add_command(animate)
+main.add_command(benchmark)
 
 __all__ = ["main"]
