@@ -1,0 +1,57 @@
+"""Effect of the per-depth budget (and the heuristic) against the exact search on short passages
+(not a test; results go to docs/benchmarks.md).
+
+    python bench/budget_effect.py [--passages N] [--notes K]
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+
+from pianofinger.evaluator.params import DEFAULT_PARAMS
+from pianofinger.hand import hand_model
+from pianofinger.search import find_hand_fingering
+from pianofinger.touches import Hand, Touch, check_touches
+
+SETTINGS = {"exact (weight 0, no budget)": (0.0, None), "weight 1, no budget": (1.0, None),
+            "weight 1, budget 12 (default)": (1.0, 12), "weight 1, budget 4": (1.0, 4)}
+
+
+def random_passage(rng, notes: int):
+    """A right-hand melody of ``notes`` eighths at 120 bpm within an octave and a fifth of C4."""
+    pitches = np.clip(60 + np.cumsum(rng.integers(-4, 5, size=notes)), 55, 79)
+    return check_touches([Touch(0, int(p), 0.25 * i, 0.25 * (i + 1), 0.6, 1.0, Hand.RIGHT)
+                          for i, p in enumerate(pitches)])
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--passages", type=int, default=8)
+    parser.add_argument("--notes", type=int, default=8)
+    args = parser.parse_args()
+    rng = np.random.default_rng(1)
+    model = hand_model("M")
+    rows = {name: [] for name in SETTINGS}
+    for _ in range(args.passages):
+        touches = random_passage(rng, args.notes)
+        for name, (weight, budget) in SETTINGS.items():
+            began = time.perf_counter()
+            found = find_hand_fingering(touches, Hand.RIGHT, model, DEFAULT_PARAMS, heuristic_weight=weight,
+                                        budget=budget)
+            rows[name].append((found.cost, found.fingers, found.stats.expanded, time.perf_counter() - began))
+    exact = rows["exact (weight 0, no budget)"]
+    print(f"{args.passages} random passages of {args.notes} notes")
+    print("| search | mean cost above exact | same fingering | mean expansions | mean s |")
+    print("|---|---:|---:|---:|---:|")
+    for name, results in rows.items():
+        excess = np.mean([100 * (r[0] / e[0] - 1) for r, e in zip(results, exact)])
+        same = sum(r[1] == e[1] for r, e in zip(results, exact))
+        print(f"| {name} | {excess:.2f} % | {same}/{len(results)} | {np.mean([r[2] for r in results]):.0f} | "
+              f"{np.mean([r[3] for r in results]):.1f} |")
+
+
+if __name__ == "__main__":
+    main()
