@@ -41,15 +41,10 @@ def batch(folder, out_folder, jobs, pattern, scheduler, hand_size, params_file, 
         stream = run_batch(plan, jobs=jobs, scheduler=scheduler, options={"hand_size": hand_size, "params": params})
         # progress goes to stderr, and only to a terminal: stdout holds the table alone
         shown = show_progress() and not quiet
-        try:
-            with click.progressbar(stream, length=len(plan), label="Fingering", show_pos=True,
-                                   file=click.get_text_stream("stderr") if shown else _Null()) as bar:
-                for item in bar:
-                    items.append(item)
-        except (OSError, ValueError) as err:  # a bad or unreachable --scheduler: a user error, not a traceback
-            if scheduler is None:
-                raise
-            raise click.ClickException(f"{scheduler}: cannot use the Dask scheduler ({err})") from None
+        with click.progressbar(stream, length=len(plan), label="Fingering", show_pos=True,
+                               file=click.get_text_stream("stderr") if shown else _Null()) as bar:
+            for item in bar:
+                items.append(item)
     failed = [i for i in items if not i.ok]
     click.echo(f"{'file':<40} {'notes':>6} {'fingered':>8} {'cost':>10} {'s':>6}  status")
     for item in sorted(items, key=lambda i: str(i.source)):

@@ -4,12 +4,13 @@ from __future__ import annotations
 
 import fnmatch
 import os
+import socket
 from collections.abc import Iterator
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from pathlib import Path
 
-from pianofinger.errors import MissingDependencyError, PianofingerError, ScoreError, located
+from pianofinger.errors import ClusterError, MissingDependencyError, PianofingerError, ScoreError, located
 from pianofinger.score import FORMAT_BY_SUFFIX
 
 
@@ -125,7 +126,43 @@ def _on_dask(address: str, work) -> Iterator[BatchItem]:
         raise MissingDependencyError(
             "--scheduler needs Dask distributed; install the 'cluster' extra: pip install 'pianofinger[cluster]'"
         ) from None
-    with Client(address) as client:
+    check_scheduler_address(address)
+    try:
+        client = Client(address, timeout=SCHEDULER_TIMEOUT_S)
+    except (OSError, ValueError) as err:
+        raise ClusterError(f"{address}: cannot use the Dask scheduler ({err})") from None
+    with client:
         futures = [client.submit(annotate_one, *item, pure=False) for item in work]
         for future in dask_completed(futures):
             yield future.result()
+
+
+#: Seconds to wait for a Dask scheduler to answer.
+SCHEDULER_TIMEOUT_S = 10
+_NETWORK_SCHEMES = ("tcp", "tls", "ws", "wss")
+
+
+def check_scheduler_address(address: str) -> None:
+    """Refuse a malformed or unreachable scheduler address before a Dask client is made.
+
+    (A client that fails to connect is torn down later by the garbage collector,
+    which can deadlock the next one: better not to make it.)
+
+    Raises
+    ------
+    ClusterError
+        Naming the address and what is wrong with it.
+    """
+    scheme, _, location = address.rpartition("://")
+    scheme = scheme or "tcp"
+    if scheme == "inproc":
+        return
+    if scheme not in _NETWORK_SCHEMES:
+        raise ClusterError(f"{address}: cannot use the Dask scheduler (unknown address scheme {scheme!r})")
+    host, _, port = location.rpartition(":")
+    if not host or not port.isdigit():
+        raise ClusterError(f"{address}: cannot use the Dask scheduler (missing port number)")
+    try:
+        socket.create_connection((host.strip("[]"), int(port)), timeout=SCHEDULER_TIMEOUT_S).close()
+    except OSError as err:
+        raise ClusterError(f"{address}: cannot use the Dask scheduler (cannot connect: {err})") from None

@@ -42,6 +42,10 @@ class MissingDependencyError(PianofingerError, ImportError):
     """An optional extra is not installed; the message says which and how to install it."""
 
 
+class ClusterError(PianofingerError):
+    """A Dask scheduler address is malformed or cannot be reached."""
+
+
 class ParameterError(PianofingerError, ValueError):
     """A parameters file (TOML) is unreadable or names unknown parameters."""
 

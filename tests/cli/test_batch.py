@@ -217,17 +217,14 @@ def test_two_inputs_never_share_an_output(tmp_path):
 @pytest.mark.parametrize(
     ("address", "message"),
     [
-        ("tcp://127.0.0.1:9", "Timed out trying to connect"),  # localhost's discard port: nobody answers
+        ("tcp://127.0.0.1:9", "cannot connect"),  # localhost's discard port: nobody answers
         ("localhost", "missing port number"),
         ("nonsense://host:1", "unknown address scheme"),
     ],
 )
 def test_bad_scheduler_is_one_error_line(runner, scores, tmp_path, address, message):
-    pytest.importorskip("distributed")  # loads distributed's settings before the dask.config.set below
-    import dask
-
-    with dask.config.set({"distributed.comm.timeouts.connect": "1s"}):
-        result = runner.invoke(main, ["batch", str(scores), "-o", str(tmp_path / "out"), "--scheduler", address])
+    pytest.importorskip("distributed")
+    result = runner.invoke(main, ["batch", str(scores), "-o", str(tmp_path / "out"), "--scheduler", address])
     assert result.exit_code == 1, (result.stdout, result.stderr)
     lines = result.stderr.splitlines()
     assert len(lines) == 1, result.stderr
