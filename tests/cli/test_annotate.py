@@ -12,7 +12,6 @@ import re
 import shutil
 from pathlib import Path
 
-import mido
 import pytest
 from click.testing import CliRunner
 
@@ -52,18 +51,6 @@ def fingers(path, hand: Hand | None = None) -> list:
     piece = load_piece(path)
     hands = (hand,) if hand is not None else (Hand.RIGHT, Hand.LEFT)
     return [t.finger for side in hands for t in piece.touches(side)]
-
-
-def write_midi(path: Path, pitches=(60, 62, 64)) -> Path:
-    """A one-track MIDI file of eighth notes at 120 quarter notes a minute."""
-    song = mido.MidiFile(ticks_per_beat=480)
-    track = mido.MidiTrack()
-    song.tracks.append(track)
-    for pitch in pitches:
-        track.append(mido.Message("note_on", note=pitch, velocity=64, time=0))
-        track.append(mido.Message("note_off", note=pitch, velocity=0, time=240))
-    song.save(path)
-    return path
 
 
 def documented_report_keys() -> set[str]:
@@ -188,7 +175,7 @@ def test_pig_input_gives_pig_output(runner, tmp_path):
     assert all(t.finger in (1, 2, 3, 4, 5) for t in piece.right + piece.left)
 
 
-def test_midi_input_gives_pig_output(runner, tmp_path):
+def test_midi_input_gives_pig_output(runner, tmp_path, write_midi):
     score = write_midi(tmp_path / "melody.mid")
     result = runner.invoke(main, ["annotate", str(score)])
     assert result.exit_code == 0, (result.stdout, result.stderr)
@@ -238,7 +225,7 @@ def test_alternatives_go_into_the_report(runner, fixtures, tmp_path):
 
 
 @pytest.fixture
-def workspace(fixtures, tmp_path):
+def workspace(fixtures, tmp_path, write_midi):
     """A folder holding a copy of chords.musicxml, a tiny MIDI file and a PIG file."""
     shutil.copy(fixtures / "chords.musicxml", tmp_path / "chords.musicxml")
     write_midi(tmp_path / "melody.mid")

@@ -9,7 +9,6 @@ import re
 import shutil
 from pathlib import Path
 
-import mido
 import pytest
 from click.testing import CliRunner
 
@@ -44,19 +43,7 @@ def cli_runner() -> CliRunner:
         return CliRunner()
 
 
-def write_midi(path: Path, pitches=(60, 62, 64)) -> Path:
-    """A one-track MIDI file of eighth notes at 120 quarter notes a minute."""
-    song = mido.MidiFile(ticks_per_beat=480)
-    track = mido.MidiTrack()
-    song.tracks.append(track)
-    for pitch in pitches:
-        track.append(mido.Message("note_on", note=pitch, velocity=64, time=0))
-        track.append(mido.Message("note_off", note=pitch, velocity=0, time=240))
-    song.save(path)
-    return path
-
-
-def make_scores(folder: Path) -> Path:
+def make_scores(folder: Path, write_midi) -> Path:
     """Fill ``folder`` with the three good scores of GOOD and the broken MIDI file BAD."""
     (folder / "sub").mkdir(parents=True)
     shutil.copy(ROOT / "fixtures" / "two_part_piano.musicxml", folder / "two_part_piano.musicxml")
@@ -85,9 +72,9 @@ def run_batch(folder: Path, out: Path, *extra) -> object:
 
 
 @pytest.fixture(scope="module")
-def scores(tmp_path_factory) -> Path:
+def scores(tmp_path_factory, write_midi) -> Path:
     """The test folder (read only: the tests write their outputs elsewhere)."""
-    return make_scores(tmp_path_factory.mktemp("scores"))
+    return make_scores(tmp_path_factory.mktemp("scores"), write_midi)
 
 
 @pytest.fixture(scope="module")
@@ -200,7 +187,7 @@ def test_bad_params_file_is_an_error(runner, scores, tmp_path):
     assert not (tmp_path / "out").exists()
 
 
-def test_two_inputs_never_share_an_output(tmp_path):
+def test_two_inputs_never_share_an_output(tmp_path, write_midi):
     from pianofinger.batch import plan_batch
     from pianofinger.errors import ScoreError
 
