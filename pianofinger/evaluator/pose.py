@@ -100,7 +100,8 @@ class PoseSolver:
                            np.asarray(postures, dtype=float))
 
     def start_guess(self, targets: np.ndarray, nonidle: np.ndarray, azimuth: float = 0.0) -> np.ndarray:
-        """Full variables of a relaxed, level hand, turned by ``azimuth`` (rad), over the targets."""
+        """Full variables of a relaxed, level hand, turned by ``azimuth`` (rad), over the targets
+        of the ``nonidle`` digits."""
         z = np.zeros(N_VARIABLES)
         z[3] = azimuth
         turn = np.array([[np.cos(azimuth), -np.sin(azimuth), 0.0], [np.sin(azimuth), np.cos(azimuth), 0.0], [0, 0, 1]])
@@ -114,7 +115,7 @@ class PoseSolver:
         return z
 
     def bounds(self, targets: np.ndarray, nonidle: np.ndarray, guess: np.ndarray):
-        """Box bounds of the full variables around the targets."""
+        """Box bounds of the full variables around the targets of the ``nonidle`` digits."""
         p = self.params
         lower = np.empty(N_VARIABLES)
         upper = np.empty(N_VARIABLES)
@@ -164,10 +165,13 @@ class PoseSolver:
             return self._solve_from(start, targets, nonidle, touching, hard, start_postures, start[:6], anchor_rate)
         guess = self.start_guess(targets, nonidle)
         best = self._solve_from(guess, targets, nonidle, touching, hard, None)
-        for azimuth in RESTART_AZIMUTHS:
+        # if the keys are not reached, place the hand by the fingers that must be on them
+        # (flying fingers may be far away), level and then turned
+        anchored = hard if hard.any() else nonidle
+        for azimuth in (0.0,) + RESTART_AZIMUTHS:
             if best.residual <= self.params.reach_tolerance:
                 break
-            turned = self.start_guess(targets, nonidle, azimuth)
+            turned = self.start_guess(targets, anchored, azimuth)
             candidate = self._solve_from(turned, targets, nonidle, touching, hard, None)
             if (candidate.residual, candidate.cost) < (best.residual, best.cost):
                 best = candidate
@@ -177,7 +181,7 @@ class PoseSolver:
                         anchor_rate=0.0):
         """What Powell is given: ``(args, x0, lower, upper, scales)`` over the free unknowns
         (an idle thumb's and idle fingers' joints are free only when some are idle)."""
-        lower, upper = self.bounds(targets, nonidle, full)
+        lower, upper = self.bounds(targets, hard if hard.any() else nonidle, full)  # the keys must be inside
         full = np.clip(full, lower, upper)
         free_mask = np.ones(N_VARIABLES, dtype=bool)
         if nonidle[0]:

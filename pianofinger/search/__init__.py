@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import logging
 import time
+from dataclasses import replace
 from collections.abc import Callable
 
 from pianofinger.errors import NoFingeringError
@@ -21,8 +22,13 @@ log = logging.getLogger(__name__)
 #: Default bound on the nodes expanded per onset group: keeps the work linear in the
 #: length of a piece (docs/benchmarks.md measures what it costs against the exact search).
 DEFAULT_BUDGET = 12
-#: Passages given up on before the search of a hand fails outright.
+#: Passages given up on (at least; or a tenth of the onset groups) before the search of a hand fails.
 MAX_UNPLAYABLE = 50
+#: A note still sounding this long (s) after an onset is held over it: if the hand cannot
+#: play on while holding it, it is let go at that onset instead.
+HELD_OVER_S = 0.05
+#: Shortest a let-go note is held (s).
+MIN_HOLD_S = 0.02
 
 __all__ = ["DEFAULT_BUDGET", "find_fingering", "find_hand_fingering"]
 
@@ -91,6 +97,7 @@ def find_hand_fingering(touches, hand: Hand, model: HandModel, params: ModelPara
     began = time.perf_counter()
     touches = tuple(touches)
     groups = group_members(touches)
+    played = {t.index: t for t in touches}  # as the hand plays them: a held note may be let go early
     skipped: set[int] = set()
     warnings: list[str] = []
     for k, group in enumerate(groups):
@@ -101,7 +108,7 @@ def find_hand_fingering(touches, hand: Hand, model: HandModel, params: ModelPara
     poses: dict = {}  # pose solutions, kept when a search is rerun without an unplayable passage
     work = [0, 0]  # pose solves and lookups over all attempts
     while True:
-        kept = [t for k, g in enumerate(groups) if k not in skipped for t in g]
+        kept = [played[t.index] for k, g in enumerate(groups) if k not in skipped for t in g]
         if not kept:
             return _hand_result(hand, touches, {}, {}, 0.0, warnings, (), counts, work, began)
         evaluator = PassageEvaluator(kept, hand, model, params, cache=poses)
@@ -120,11 +127,18 @@ def find_hand_fingering(touches, hand: Hand, model: HandModel, params: ModelPara
             work[0] += evaluator.solves
             work[1] += evaluator.lookups
             failed = problem.deepest_failure()
-            if failed is None or len(skipped) >= MAX_UNPLAYABLE:
+            if failed is None or len(skipped) >= max(MAX_UNPLAYABLE, len(groups) // 10):
                 raise NoFingeringError(f"{hand.value} hand: {err}") from None
             group = problem.groups[min(failed, len(problem.groups) - 1)]
-            skipped.add(_original_group(groups, group))
-            warnings.append(_unplayable(group, str(err)))
+            held = _held_over(kept, group)
+            if held:
+                # a note held on while the hand must go elsewhere: let it go (the pedal holds it)
+                for touch in held:
+                    played[touch.index] = replace(touch, end=max(group[0].start, touch.start + MIN_HOLD_S))
+                warnings.append(_released(held, group))
+            else:
+                skipped.add(_original_group(groups, group))
+                warnings.append(_unplayable(group, str(err)))
             continue
         if progress is not None:
             progress(len(groups), len(groups))
@@ -134,6 +148,20 @@ def find_hand_fingering(touches, hand: Hand, model: HandModel, params: ModelPara
         work[0] += evaluator.solves
         work[1] += evaluator.lookups
         return _hand_result(hand, touches, fingers, shares, best.cost, warnings, others, counts, work, began)
+
+
+def _held_over(kept, group) -> list:
+    """Touches of earlier groups still sounding well after ``group`` is struck."""
+    onset = group[0].start
+    members = {t.index for t in group}
+    return [t for t in kept if t.index not in members and t.start < onset and t.end > onset + HELD_OVER_S]
+
+
+def _released(held, group) -> str:
+    names = "-".join(pitch_name(t.pitch) for t in held)
+    where = f"measure {held[0].measure}" if held[0].measure is not None else f"{held[0].start:.3f} s"
+    return (f"{where}: {names} let go at {group[0].start:.3f} s: the hand cannot hold "
+            f"{'it' if len(held) == 1 else 'them'} and play on (the pedal must)")
 
 
 def _read_path(node, problem: FingeringProblem):
