@@ -278,22 +278,19 @@ def hand_points(wrist, bases, base_rotations, segments, couplings, postures):
     return out
 
 
+def _digit_arguments(model: HandModel, digit: int, wrist: np.ndarray) -> tuple:
+    """The leading arguments of the compiled digit functions for one digit of ``model``."""
+    return (wrist, wrist_rotation(wrist), model.bases[digit], model.base_rotations[digit], model.segments[digit],
+            model.couplings, digit == 0)
+
+
 def digit_chain(model: HandModel, digit: int, q, wrist=None) -> np.ndarray:
     """Joint points of digit ``digit`` (0 thumb ... 4 little), shape (4, 3), in metres.
 
     With ``wrist`` None the points are in the hand frame, else in the keyboard frame.
     """
     wrist = np.zeros(6) if wrist is None else np.asarray(wrist, dtype=float)
-    points, _ = digit_pose(
-        wrist,
-        wrist_rotation(wrist),
-        model.bases[digit],
-        model.base_rotations[digit],
-        model.segments[digit],
-        model.couplings,
-        digit == 0,
-        np.asarray(q, dtype=float),
-    )
+    points, _ = digit_pose(*_digit_arguments(model, digit, wrist), np.asarray(q, dtype=float))
     return points
 
 
@@ -315,15 +312,6 @@ def joint_angles_from_target(model: HandModel, digit: int, wrist, target, q0=Non
     wrist = np.asarray(wrist, dtype=float)
     q0 = model.neutral[digit] if q0 is None else np.asarray(q0, dtype=float)
     q, residual, _, _ = solve_digit_ik(
-        wrist,
-        wrist_rotation(wrist),
-        model.bases[digit],
-        model.base_rotations[digit],
-        model.segments[digit],
-        model.couplings,
-        digit == 0,
-        model.limits[digit],
-        np.asarray(target, dtype=float),
-        q0,
+        *_digit_arguments(model, digit, wrist), model.limits[digit], np.asarray(target, dtype=float), q0
     )
     return q, residual
