@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import logging
 import re
 import shlex
 from pathlib import Path
@@ -35,20 +34,6 @@ def examples() -> list[tuple[str, str]]:
     return found
 
 
-@pytest.fixture
-def restore_logger():
-    """Undo what a command does to the "pianofinger" logger (a stderr handler, no propagation).
-
-    Left in place, later tests in this process that read warnings through caplog see nothing.
-    """
-    logger = logging.getLogger("pianofinger")
-    saved = (list(logger.handlers), logger.level, logger.propagate)
-    yield
-    logger.handlers[:] = saved[0]
-    logger.setLevel(saved[1])
-    logger.propagate = saved[2]
-
-
 @pytest.mark.parametrize("name", sorted(main.commands))
 def test_every_command_has_a_section_and_help(name):
     command = main.commands[name]
@@ -79,7 +64,7 @@ def test_every_json_key_of_a_touch_is_documented():
 
 
 @pytest.mark.parametrize(("command", "expected"), examples(), ids=[e[0] for e in examples()])
-def test_examples_match_what_the_program_prints(command, expected, monkeypatch, restore_logger):
+def test_examples_match_what_the_program_prints(command, expected, monkeypatch):
     monkeypatch.chdir(ROOT)  # the examples are written to run from the repository root
     result = CliRunner().invoke(main, shlex.split(command)[1:])
     assert result.exit_code == 0, result.output

@@ -18,13 +18,7 @@ from pianofinger.cli import main
 ROOT = Path(__file__).resolve().parents[2]
 
 #: A PIG file of both hands: a C major triad broken in the right hand over a held C3.
-PIG_TEXT = (
-    "//Version: PianoFingering_v170101\n"
-    "0\t0.0\t0.5\tC4\t64\t80\t0\t0\n"
-    "1\t0.0\t1.0\tC3\t64\t80\t1\t0\n"
-    "2\t0.5\t1.0\tE4\t64\t80\t0\t0\n"
-    "3\t1.0\t1.5\tG4\t64\t80\t0\t0\n"
-)
+PIG_TEXT = (ROOT / "fixtures" / "broken_triad_over_bass.txt").read_text(encoding="utf-8")
 
 #: The good scores of the test folder and the outputs they must give (MIDI becomes PIG text).
 GOOD = {

@@ -9,8 +9,6 @@ os.environ.setdefault("MPLBACKEND", "Agg")
 import shutil
 from pathlib import Path
 
-import pytest
-
 from pianofinger.cli import main
 
 FIXTURES = Path(__file__).resolve().parents[2] / "fixtures"
@@ -43,22 +41,6 @@ def fingered_score(folder: Path, fingered: bool = True) -> Path:
 
 def no_search(*args, **kwargs):
     raise AssertionError("find_fingering was called")
-
-
-@pytest.fixture
-def logger_restored():
-    """The commands attach a stderr handler to the "pianofinger" logger; put it back as it was."""
-    import logging
-
-    logger = logging.getLogger("pianofinger")
-    saved = (list(logger.handlers), logger.level, logger.propagate)
-    yield
-    logger.handlers[:] = saved[0]
-    logger.setLevel(saved[1])
-    logger.propagate = saved[2]
-
-
-pytestmark = pytest.mark.usefixtures("logger_restored")
 
 
 # -- plot --------------------------------------------------------------------------------------
