@@ -24,6 +24,7 @@ hand length (wrist crease to middle fingertip).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -124,9 +125,10 @@ class HandModel:
     limits: np.ndarray
     couplings: np.ndarray
 
-    @property
+    @cached_property
     def neutral(self) -> np.ndarray:
-        """A relaxed, curved posture of every digit, shape (5, 3) in radians."""
+        """A relaxed, curved posture of every digit, shape (5, 3) in radians (computed once:
+        the pose solver reads it for every solve)."""
         q = np.radians([[10.0, 10.0, 20.0], [0.0, 35.0, 45.0], [0.0, 35.0, 45.0], [0.0, 35.0, 45.0], [0.0, 35.0, 45.0]])
         return np.clip(q, self.limits[:, :, 0], self.limits[:, :, 1])
 
