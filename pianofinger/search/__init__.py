@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import logging
 import time
-from dataclasses import replace
 from collections.abc import Callable
+from dataclasses import replace
 
 from pianofinger.errors import NoFingeringError
 from pianofinger.evaluator.params import DEFAULT_PARAMS, ModelParams
