@@ -48,7 +48,8 @@ class Motion:
     states : ndarray of int, shape (n, 5)
         Finger state per frame, an index into ``STATE_NAMES``.
     cost_rate : ndarray, shape (n,)
-        The minimised G at each frame (cost per second).
+        The integrand of the cost at each frame (per second): the pose terms with their
+        cost weights, the minimised G itself when those equal the pose weights.
     couplings : ndarray, shape (3,)
         The hand's joint couplings, to expand postures into all joints.
     """
@@ -158,7 +159,7 @@ def build_motion(plans: list[TouchPlan], touches, solver: PoseSolver, hand: Hand
         points[i] = solver.hand_points(solution.wrist, shown)
         tips = points[i, :, 3, :]
         states[i] = config.states
-        cost_rate[i] = solution.cost
+        cost_rate[i] = solver.cost_rate(solution)
     if hand is Hand.LEFT:
         points, wrist = _mirror(points, wrist)
     by_index = {t.index: t for t in touches}

@@ -68,14 +68,24 @@ class ModelParams:
     #: The search's predefined average cost of one touch (Kim, Sec. 2): its
     #: heuristic is (touches left) x this x the heuristic weight.
     average_touch_cost: float = 0.5
-    #: Cost weights by term name; missing names take the table's default.
+    #: Weights of the terms of G, which the hand's pose minimises at each instant,
+    #: by term name; missing names take the table's default.
     weights: dict[str, float] = field(default_factory=dict)
+    #: Weights of the terms in the cost of a fingering, the integral over time of
+    #: the terms at those poses; missing names take the pose weight.  Equal
+    #: weights give Kim's cost, the integral of the minimised G; ``pianofinger
+    #: fit`` learns these (docs/learning.md).
+    cost_weights: dict[str, float] = field(default_factory=dict)
 
     def weight(self, name: str) -> float:
-        """Weight of cost term ``name`` (the table's default unless overridden)."""
+        """Pose weight of cost term ``name`` (the table's default unless overridden)."""
         from pianofinger.evaluator.costs import COST_TERMS
 
         return float(self.weights.get(name, COST_TERMS[name].default_weight))
+
+    def cost_weight(self, name: str) -> float:
+        """Weight of term ``name`` in the integrated cost (the pose weight unless overridden)."""
+        return float(self.cost_weights.get(name, self.weight(name)))
 
 
 DEFAULT_PARAMS = ModelParams()
@@ -104,15 +114,17 @@ def load_params(path) -> ModelParams:
     unknown = sorted(set(data) - set(names))
     if unknown:
         raise ParameterError(located(path, f"unknown parameters: {', '.join(unknown)}"))
-    weights = data.pop("weights", {})
-    if not isinstance(weights, dict):
-        raise ParameterError(located(path, "weights: expected a [weights] table"))
-    bad = sorted(set(weights) - set(COST_TERMS))
-    if bad:
-        raise ParameterError(located(path, f"unknown cost terms: {', '.join(bad)}"))
+    tables = {}
+    for table in ("weights", "cost_weights"):
+        given = data.pop(table, {})
+        if not isinstance(given, dict):
+            raise ParameterError(located(path, f"{table}: expected a [{table}] table"))
+        bad = sorted(set(given) - set(COST_TERMS))
+        if bad:
+            raise ParameterError(located(path, f"unknown cost terms in [{table}]: {', '.join(bad)}"))
+        tables[table] = {name: _checked(path, f"{table}.{name}", value, 0.0) for name, value in given.items()}
     values = {name: _checked(path, name, value, getattr(DEFAULT_PARAMS, name)) for name, value in data.items()}
-    checked_weights = {name: _checked(path, f"weights.{name}", value, 0.0) for name, value in weights.items()}
-    return ModelParams(**values, weights=checked_weights)
+    return ModelParams(**values, **tables)
 
 
 def _is_number(value) -> bool:
@@ -140,7 +152,7 @@ def params_to_toml(params: ModelParams) -> str:
 
     lines = []
     for f in dataclasses.fields(ModelParams):
-        if f.name == "weights":
+        if f.name in ("weights", "cost_weights"):
             continue
         value = getattr(params, f.name)
         if isinstance(value, tuple):
@@ -149,4 +161,7 @@ def params_to_toml(params: ModelParams) -> str:
             lines.append(f"{f.name} = {value!r}")
     lines.append("\n[weights]")
     lines += [f"{name} = {params.weight(name)!r}" for name in COST_TERMS]
+    if params.cost_weights:
+        lines.append("\n[cost_weights]")
+        lines += [f"{name} = {params.cost_weights[name]!r}" for name in COST_TERMS if name in params.cost_weights]
     return "\n".join(lines) + "\n"

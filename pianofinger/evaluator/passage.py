@@ -58,7 +58,10 @@ class Step:
     integral of each term; ``reason`` says why the extension is infeasible
     (then ``state`` is None and ``cost`` infinite); ``samples`` the sampled
     (time, G) pairs; ``plans`` the touch plans of the stretch as they now stand
-    (earlier touches may have had their release moved).
+    (earlier touches may have had their release moved).  ``raw`` holds the
+    unweighted integral of each term and ``touch_time`` the time (s) each digit,
+    thumb first, spends touching a key over the sampled stretch: what the cost
+    is linear in, for learning the weights (:mod:`pianofinger.learning`).
     """
 
     state: HandState | None
@@ -67,6 +70,8 @@ class Step:
     reason: str | None = None
     samples: tuple[tuple[float, float], ...] = ()
     plans: tuple[TouchPlan, ...] = ()
+    raw: np.ndarray | None = None
+    touch_time: np.ndarray | None = None
 
 
 @dataclass(frozen=True, slots=True)
@@ -178,7 +183,8 @@ class PassageEvaluator:
             return _infeasible(f"{err} at {_where(group[0])}")
         new_state = HandState(groups=k + 1, plans=tuple(plans))
         if k == 0:
-            return Step(new_state, 0.0, np.zeros_like(self.solver.weights), plans=tuple(p for p in plans if p))
+            zero = np.zeros_like(self.solver.weights)
+            return Step(new_state, 0.0, zero, plans=tuple(p for p in plans if p), raw=zero, touch_time=np.zeros(5))
         extra = np.zeros_like(self.solver.weights)
         extra[COST_TERMS["legato_break"].index] = legato_lost
         window = [p for p in previous_plans if p is not None] + [plans[f - 1] for f in fingers]
@@ -222,20 +228,22 @@ class PassageEvaluator:
         motion = COST_TERMS["hand_motion"].index
         last = before.last_sample
         seen = []
+        touch_time = np.zeros(5)
         for t, weight in samples:
             config = configuration_at(t, plans)
             solution = self.pose(config)
             if solution.residual > self.params.reach_tolerance:
                 return _infeasible(self._unreachable(config, solution, group))
             raw[:n] += weight * solution.terms
+            touch_time[config.touching] += weight
             wrist = solution.wrist
             if last is not None and t > last[0]:
                 raw[motion] += wrist_displacement(wrist, last[1]) / max(t - last[0], 1e-3)
             last = (t, wrist, config.key())
-            seen.append((t, solution.cost))
-        terms = self.solver.weights * raw
+            seen.append((t, self.solver.cost_rate(solution)))
+        terms = self.solver.cost_weights * raw
         state = HandState(after.groups, after.plans, last)
-        return Step(state, float(terms.sum()), terms, None, tuple(seen), tuple(plans))
+        return Step(state, float(terms.sum()), terms, None, tuple(seen), tuple(plans), raw, touch_time)
 
     def _unreachable(self, config: Configuration, solution: PoseSolution, group) -> str:
         digits = [d + 1 for d in range(5) if config.hard[d]]

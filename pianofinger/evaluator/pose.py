@@ -71,10 +71,11 @@ RESTART_AZIMUTHS = (-0.35, 0.35, -0.6, 0.6)
 _SCALES = np.array([0.03, 0.03, 0.03, 0.3, 0.3, 0.3, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5])
 
 
-def _weights(params: ModelParams) -> np.ndarray:
+def _weights(weight_of) -> np.ndarray:
+    """Weights in kernel order from a function of the term name."""
     weights = default_weights()
     for name, term in COST_TERMS.items():
-        weights[term.index] = params.weight(name)
+        weights[term.index] = weight_of(name)
     return weights
 
 
@@ -84,7 +85,8 @@ class PoseSolver:
     def __init__(self, model: HandModel, params: ModelParams):
         self.model = model
         self.params = params
-        self.weights = _weights(params)
+        self.weights = _weights(params.weight)
+        self.cost_weights = _weights(params.cost_weight)
         self._orient = np.asarray(params.orientation_weights, dtype=float)
         self._weak = np.asarray(params.weak_finger_penalty, dtype=float)
         # reach of a relaxed hand, wrist to each fingertip, for the start guess
@@ -92,6 +94,11 @@ class PoseSolver:
             [digit_pose(np.zeros(6), np.eye(3), model.bases[d], model.base_rotations[d], model.segments[d],
                         model.couplings, d == 0, model.neutral[d])[0][3] for d in range(5)]
         )
+
+    def cost_rate(self, solution: PoseSolution) -> float:
+        """The integrand of a fingering's cost at a solved pose: the pose terms with their
+        cost weights (per second)."""
+        return float(np.dot(self.cost_weights[:N_POSE_TERMS], solution.terms))
 
     def hand_points(self, wrist, postures) -> np.ndarray:
         """Joint points of every digit (5, 4, 3) for a wrist pose and postures (5, 3)."""

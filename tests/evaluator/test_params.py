@@ -42,6 +42,12 @@ def test_weights_default_to_the_table():
     assert ModelParams(weights={"reach": 5.0}).weight("reach") == 5.0
 
 
+def test_cost_weights_default_to_the_pose_weights():
+    params = ModelParams(weights={"reach": 5.0, "path": 2.0}, cost_weights={"path": 0.1})
+    assert params.cost_weight("reach") == 5.0 and params.cost_weight("path") == 0.1
+    assert params.cost_weight("posture") == COST_TERMS["posture"].default_weight
+
+
 finite = st.floats(-1e6, 1e6, allow_nan=False, allow_infinity=False)
 positive = st.floats(1e-6, 10.0, allow_nan=False)
 
@@ -56,9 +62,10 @@ positive = st.floats(1e-6, 10.0, allow_nan=False)
     wrist_height=st.tuples(finite, finite),
     pose_max_iterations=st.integers(1, 1000),
     weights=st.dictionaries(st.sampled_from(sorted(COST_TERMS)), st.floats(0.0, 1e6, allow_nan=False)),
+    cost_weights=st.dictionaries(st.sampled_from(sorted(COST_TERMS)), st.floats(0.0, 1e6, allow_nan=False)),
 )
 def test_any_values_round_trip(tmp_path, tip_speed, push_constant, white_contact_y, wrist_height,
-                               pose_max_iterations, weights):
+                               pose_max_iterations, weights, cost_weights):
     params = ModelParams(
         tip_speed=tip_speed,
         push_constant=push_constant,
@@ -66,6 +73,7 @@ def test_any_values_round_trip(tmp_path, tip_speed, push_constant, white_contact
         wrist_height=wrist_height,
         pose_max_iterations=pose_max_iterations,
         weights=weights,
+        cost_weights=cost_weights,
     )
     assert_same(load_params(write(tmp_path, params_to_toml(params))), params)
 
