@@ -11,6 +11,7 @@ from .annotate import annotate
 from .batch import batch
 from .benchmark import benchmark
 from .evaluate import evaluate
+from .fit import fit
 from .plot import plot
 from .touches import touches
 
@@ -28,5 +29,6 @@ main.add_command(batch)
 main.add_command(plot)
 main.add_command(animate)
 main.add_command(benchmark)
+main.add_command(fit)
 
 __all__ = ["main"]

@@ -86,7 +86,7 @@ class FingeringProblem:
             else:
                 self._reasons[k] = step.reason
             return
-        for fingers in self._actions[k]:
+        for fingers in self.choices(k):
             step = self.evaluator.extend(state, fingers)
             if step.state is None:
                 self._reasons.setdefault(k, step.reason)
@@ -126,6 +126,10 @@ class FingeringProblem:
         return max(self._reasons) if self._reasons else None
 
     # -- actions ----------------------------------------------------------------------------
+
+    def choices(self, k: int) -> list[tuple[int, ...]]:
+        """The finger assignments the search tries for onset group ``k``."""
+        return self._actions[k]
 
     def _chord_fingerings(self, group: tuple[Touch, ...]) -> list[tuple[int, ...]]:
         """Finger assignments of a group in pitch order that the hand can span flat."""

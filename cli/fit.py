@@ -1,0 +1,70 @@
+"""``pianofinger fit``: learn the cost weights from fingered scores."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+
+from ._common import HandSize, show_progress, user_errors, warnings_to_stderr
+
+
+@click.command()
+@click.argument("sources", nargs=-1, required=True, type=click.Path(path_type=Path))
+@click.option("-o", "--output", type=click.Path(path_type=Path, dir_okay=False), required=True,
+              metavar="FILE.toml", help="Where to write the learned parameters (TOML).")
+@click.option("--hand-size", type=HandSize(), default="M", show_default=True,
+              help="Hand size: S, M, L or the flat thumb-to-little span in cm.")
+@click.option("--params", "params_file", type=click.Path(path_type=Path, dir_okay=False), default=None,
+              metavar="FILE.toml", help="Starting parameters, and the centre of the prior (default: the shipped ones).")
+@click.option("--windows", type=click.IntRange(1, 1000), default=20, show_default=True,
+              help="Windows per hand of each score.")
+@click.option("--validation", type=click.FloatRange(0.0, 0.5), default=0.2, show_default=True,
+              help="Share of the pieces held out to measure the fit.")
+@click.option("--spread", type=click.FloatRange(min=0.01), default=1.0, show_default=True,
+              help="Prior width: how far (log units) a weight may move from its start.")
+@click.option("--jobs", "-j", type=click.IntRange(min=1), default=None, help="Worker processes (default: all cores).")
+@click.option("--quiet", "-q", is_flag=True, help="Print neither warnings nor progress.")
+def fit(sources, output, hand_size, params_file, windows, validation, spread, jobs, quiet):
+    """Learn the cost weights from fingered scores (PIG files, fingered MusicXML) in SOURCES.
+
+    SOURCES are files or folders. PIG pieces 001-030, the test set, are always left
+    out. The human fingering of each window is contrasted with the other fingers
+    the search could choose there, and the weights that make the human choices
+    most probable are written to FILE.toml (docs/learning.md).
+
+    \b
+    Example:
+      pianofinger fit ../shared/data/pig -o learned.toml
+    """
+    import pianofinger
+    from pianofinger.evaluator.params import params_to_toml
+    from pianofinger.learning.fit import fit_params, training_files
+    from pianofinger.writers import write_atomic
+
+    shown = show_progress() and not quiet
+
+    def progress(done, total):
+        if shown:
+            click.echo(f"\rCollecting windows: {done}/{total} scores", err=True, nl=False)
+            if done == total:
+                click.echo(err=True)
+
+    with warnings_to_stderr(quiet), user_errors():
+        params = pianofinger.load_params(params_file) if params_file is not None else None
+        files, skipped = training_files(sources)
+        if skipped and not quiet:
+            click.echo(f"Left out {skipped} files of the PIG test set (pieces 001-030)", err=True)
+        result = fit_params(files, hand_size=hand_size, params=params, windows=windows,
+                            validation=validation, spread=spread, jobs=jobs, progress=progress)
+        write_atomic(output, params_to_toml(result.params))
+    click.echo(f"{'windows':<18} {'count':>6} {'loss':>7} {'human cheapest':>15}")
+    parts = [("training", "train", result.train_contrasts)]
+    if result.validation_contrasts:
+        parts.append(("held out", "validation", result.validation_contrasts))
+    for name, part, count in parts:
+        for label, measured in (("start", result.before), ("learned", result.after)):
+            click.echo(f"{name + ', ' + label:<18} {count:>6} {measured[part + '_loss']:>7.3f} "
+                       f"{100 * measured[part + '_cheapest']:>14.1f}%")
+    click.echo(f"Learned from {len(result.train_files)} scores, {len(result.validation_files)} held out, "
+               f"in {result.seconds:.0f} s; parameters in {output}")

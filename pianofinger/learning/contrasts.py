@@ -1,0 +1,146 @@
+"""Contrasts between a human fingering and its local alternatives: what the weights are fitted to.
+
+Given one hand's touches fingered by a person, a *window* at onset group k holds
+a few groups of context before k (which place the hand), group k, and a few
+groups after it.  The human fingering is evaluated through the window; every
+other assignment the search could give group k (in pitch order, within the
+flat span) is evaluated with the human's fingers before and after it.  The
+cost of the stretches from group k on is linear in the cost weights (the poses
+are found with the pose weights, which the fit leaves alone):
+``cost = theta . features + fixed``, where the features are the unweighted
+integrals of the learned terms and the time each finger spends on a key (the
+weak-finger term, split by finger).  A contrast keeps the features of the
+human window and of each alternative.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from pianofinger.evaluator.costs import COST_TERMS, TERM_NAMES
+from pianofinger.evaluator.params import ModelParams
+from pianofinger.evaluator.passage import PassageEvaluator, Step
+from pianofinger.hand import HandModel
+from pianofinger.search.problem import FingeringProblem
+from pianofinger.timeline import group_members
+from pianofinger.touches import Hand
+
+#: Terms whose weights are learned.  ``reach`` stays fixed (it keeps the touching
+#: fingertips on their keys, a constraint rather than a preference) and
+#: ``weak_finger`` is learned per finger, as the penalties of FINGER_FEATURES.
+LEARNED_TERMS = tuple(name for name in TERM_NAMES if name not in ("reach", "weak_finger"))
+#: Time (s) each finger, thumb first, spends touching a key.
+FINGER_FEATURES = tuple(f"finger_{d}" for d in range(1, 6))
+FEATURE_NAMES = LEARNED_TERMS + FINGER_FEATURES
+_LEARNED_INDEX = np.array([COST_TERMS[name].index for name in LEARNED_TERMS])
+_FIXED_INDEX = np.array([COST_TERMS["reach"].index])
+
+
+@dataclass(frozen=True)
+class Contrast:
+    """The human fingering of one window against the alternatives at its group k.
+
+    ``human`` (F,) and ``others`` (A, F) are features in :data:`FEATURE_NAMES`
+    order; ``fixed_human`` and ``fixed_others`` (A,) the weighted cost of the
+    terms that are not learned; ``where`` names the source and onset group.
+    """
+
+    human: np.ndarray
+    others: np.ndarray
+    fixed_human: float
+    fixed_others: np.ndarray
+    where: str
+
+
+def step_features(step: Step, cost_weights: np.ndarray) -> tuple[np.ndarray, float]:
+    """Features (FEATURE_NAMES order) and fixed-term cost of one evaluator step, given the
+    cost weights in kernel order."""
+    features = np.concatenate([step.raw[_LEARNED_INDEX], step.touch_time])
+    return features, float((cost_weights[_FIXED_INDEX] * step.raw[_FIXED_INDEX]).sum())
+
+
+def window_positions(groups, count: int, window: int) -> list[int]:
+    """Up to ``count`` onset groups spread evenly over a hand, every one fully fingered with
+    its ``window`` following groups and in the pitch order the search assigns."""
+    usable = [
+        k for k in range(1, len(groups))
+        if all(_human_fingers(groups[j]) is not None for j in range(max(0, k - 1), min(len(groups), k + window + 1)))
+    ]
+    if len(usable) <= count:
+        return usable
+    picks = np.linspace(0, len(usable) - 1, count).round().astype(int)
+    return [usable[i] for i in sorted(set(picks))]
+
+
+def hand_contrasts(touches, hand: Hand, model: HandModel, params: ModelParams, *, count: int = 30,
+                   context: int = 3, window: int = 2, name: str = "") -> list[Contrast]:
+    """Contrasts at up to ``count`` windows of one hand's fingered touches (see the module
+    docstring); windows where the human fingering is infeasible in the model are skipped."""
+    touches = tuple(touches)
+    groups = group_members(touches)
+    cache: dict = {}
+    contrasts = []
+    for k in window_positions(groups, count, window):
+        first, last = max(0, k - context), min(len(groups) - 1, k + window)
+        while first < k and _human_fingers(groups[first]) is None:
+            first += 1
+        part = [t for g in groups[first:last + 1] for t in g]
+        contrast = _window_contrast(part, hand, model, params, k - first, cache, f"{name} group {k + 1}")
+        if contrast is not None:
+            contrasts.append(contrast)
+    return contrasts
+
+
+def _window_contrast(part, hand, model, params, k, cache, where) -> Contrast | None:
+    problem = FingeringProblem(part, hand, model, params, respect_printed=False,
+                               evaluator=PassageEvaluator(part, hand, model, params, cache))
+    evaluator = problem.evaluator
+    human = [_human_fingers(g) for g in evaluator.groups]
+    state = evaluator.start()
+    for fingers in human[:k]:
+        if fingers is None:
+            return None
+        step = evaluator.extend(state, fingers)
+        if step.state is None:
+            return None
+        state = step.state
+    weights = evaluator.solver.cost_weights
+    mine = _continue(evaluator, state, human[k:], weights)
+    if mine is None:
+        return None
+    others = [
+        found for choice in problem.choices(k) if choice != human[k]
+        if (found := _continue(evaluator, state, [choice] + human[k + 1:], weights)) is not None
+    ]
+    if not others:
+        return None
+    return Contrast(mine[0], np.array([o[0] for o in others]), mine[1], np.array([o[1] for o in others]), where)
+
+
+def _continue(evaluator: PassageEvaluator, state, fingerings, weights) -> tuple[np.ndarray, float] | None:
+    """Features and fixed cost of playing ``fingerings`` from ``state``; None if infeasible."""
+    features, fixed = np.zeros(len(FEATURE_NAMES)), 0.0
+    for fingers in fingerings:
+        if fingers is None:
+            return None
+        step = evaluator.extend(state, fingers)
+        if step.state is None:
+            return None
+        more, cost = step_features(step, weights)
+        features += more
+        fixed += cost
+        state = step.state
+    return features, fixed
+
+
+def _human_fingers(group) -> tuple[int, ...] | None:
+    """The group's written fingers low to high, if every touch has one and they are in the
+    order the search assigns (rising for the right hand, falling for the left)."""
+    fingers = tuple(t.finger for t in group)
+    if any(f is None for f in fingers):
+        return None
+    rising = group[0].hand is Hand.RIGHT
+    ordered = all((a < b) if rising else (a > b) for a, b in zip(fingers, fingers[1:]))
+    return fingers if ordered else None

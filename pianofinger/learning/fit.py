@@ -1,0 +1,221 @@
+"""Learn the cost weights from fingered scores: ``pianofinger fit`` (docs/learning.md).
+
+The method: evaluate the human fingering of many windows of every training
+score, and each window's local alternatives, with the model's poses
+(:mod:`~pianofinger.learning.contrasts`); then find the cost weights that make
+the human choices most probable (:mod:`~pianofinger.learning.objective`).  The
+poses are found with the pose weights, which the fit leaves alone, so the
+features do not move with the learned weights and one pass is exact.  A
+held-out part of the scores (whole pieces) measures the fit.  The PIG test
+pieces 001-030 are never read.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import logging
+import re
+import time
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from pianofinger.errors import PianofingerError, ScoreError, located
+from pianofinger.evaluator.params import DEFAULT_PARAMS, ModelParams
+from pianofinger.learning.contrasts import FEATURE_NAMES, LEARNED_TERMS, Contrast, hand_contrasts
+from pianofinger.learning.objective import Stacked, choice_loss, fit_theta, human_cheapest
+from pianofinger.score import FORMAT_BY_SUFFIX
+from pianofinger.touches import Hand
+
+#: PIG annotator files, ``NNN-A_fingering.txt``.
+PIG_NAME = re.compile(r"^(\d{3})-(\d+)_fingering\.txt$")
+#: The PIG test set, never used for fitting.
+TEST_PIECES = range(1, 31)
+#: Smallest starting weight of a feature (the fit moves weights by factors, so none may be 0).
+_FLOOR = 0.05
+
+log = logging.getLogger("pianofinger")
+
+
+@dataclass(frozen=True)
+class FitResult:
+    """The learned parameters and how the fit went.
+
+    ``before`` and ``after`` hold the mean choice loss and the share of windows in
+    which the human fingering is the cheapest, on the training and the held-out
+    windows, with the starting and the learned weights; ``weights`` the learned
+    values by feature name.
+    """
+
+    params: ModelParams
+    train_files: list[Path]
+    validation_files: list[Path]
+    train_contrasts: int
+    validation_contrasts: int
+    before: dict
+    after: dict
+    weights: dict
+    seconds: float = 0.0
+
+
+def training_files(paths) -> tuple[list[Path], int]:
+    """Fingered score files under ``paths`` (files or folders, searched at any depth), and how
+    many PIG test-set files (pieces 001-030) were left out.
+
+    Raises
+    ------
+    ScoreError
+        If a path does not exist or no usable file is found.
+    """
+    found, skipped = [], 0
+    for path in map(Path, paths):
+        if not path.exists():
+            raise ScoreError(located(path, "no such file or folder"))
+        candidates = sorted(p for p in path.rglob("*") if p.is_file()) if path.is_dir() else [path]
+        for candidate in candidates:
+            if candidate.suffix.lower() not in FORMAT_BY_SUFFIX or ".fingered." in candidate.name:
+                continue
+            match = PIG_NAME.match(candidate.name)
+            if match and int(match.group(1)) in TEST_PIECES:
+                skipped += 1
+                continue
+            found.append(candidate)
+    if not found:
+        raise ScoreError(located(Path(paths[0]), "holds no fingered scores to learn from (PIG pieces 031-150, "
+                                                 "MusicXML with fingerings)"))
+    return sorted(set(found)), skipped
+
+
+def split_validation(files: list[Path], share: float) -> tuple[list[Path], list[Path]]:
+    """(train, validation): every n-th piece held out, n = round(1 / share); the annotator
+    files of one PIG piece stay together."""
+    if share <= 0:
+        return list(files), []
+    pieces = sorted({_piece_key(f) for f in files})
+    every = max(2, round(1 / share))
+    held = {p for i, p in enumerate(pieces) if i % every == every - 1}
+    return [f for f in files if _piece_key(f) not in held], [f for f in files if _piece_key(f) in held]
+
+
+def theta_of(params: ModelParams) -> np.ndarray:
+    """The learned parameters as one vector in FEATURE_NAMES order: the cost weights of
+    LEARNED_TERMS, then each finger's weak-finger penalty times that term's cost weight."""
+    weak = params.cost_weight("weak_finger")
+    return np.array([params.cost_weight(n) for n in LEARNED_TERMS] + [weak * p for p in params.weak_finger_penalty])
+
+
+def params_with(params: ModelParams, theta: np.ndarray, touch_cost_ratio: float = 1.0) -> ModelParams:
+    """``params`` with the cost weights of ``theta``; the search's average cost per touch is
+    scaled by ``touch_cost_ratio`` so its heuristic keeps step with the new costs."""
+    cost_weights = dict(params.cost_weights)
+    cost_weights.update({name: float(v) for name, v in zip(LEARNED_TERMS, theta)})
+    cost_weights["weak_finger"] = 1.0
+    penalties = tuple(float(v) for v in theta[len(LEARNED_TERMS):])
+    return dataclasses.replace(params, cost_weights=cost_weights, weak_finger_penalty=penalties,
+                               average_touch_cost=params.average_touch_cost * touch_cost_ratio)
+
+
+def file_contrasts(path: Path, hand_size, params: ModelParams, windows: int) -> list[Contrast]:
+    """Contrasts of both hands of one fingered score (files without fingers give none)."""
+    from pianofinger import load_piece
+    from pianofinger.hand import hand_model
+
+    piece = load_piece(path)
+    model = hand_model(hand_size)
+    found = []
+    for hand in Hand:
+        touches = piece.touches(hand)
+        if any(t.finger is not None for t in touches):
+            found += hand_contrasts(touches, hand, model, params, count=windows, name=f"{path.name} {hand.value}")
+    return found
+
+
+def collect(files, hand_size, params, windows, jobs=None, progress=None) -> dict[Path, list[Contrast]]:
+    """Contrasts of every file, in worker processes; ``progress(done, total)`` after each.
+    A file that cannot be read is skipped with a warning (it gives no contrasts)."""
+    found: dict[Path, list[Contrast]] = {}
+    with ProcessPoolExecutor(max_workers=jobs, initializer=_quiet_worker) as pool:
+        futures = {pool.submit(file_contrasts, f, hand_size, params, windows): f for f in files}
+        for done, future in enumerate(as_completed(futures), start=1):
+            try:
+                found[futures[future]] = future.result()
+            except PianofingerError as err:
+                log.warning("skipped: %s", err)
+                found[futures[future]] = []
+            if progress is not None:
+                progress(done, len(files))
+    return found
+
+
+def fit_params(paths, *, hand_size="M", params: ModelParams | None = None, windows: int = 20,
+               validation: float = 0.2, spread: float = 1.0, jobs: int | None = None,
+               progress=None) -> FitResult:
+    """Learn cost weights from the fingered scores under ``paths`` (see the module docstring).
+
+    Parameters
+    ----------
+    paths : sequence of path
+        Files or folders; PIG pieces 001-030 are left out.
+    params : ModelParams, optional
+        Starting parameters, the centre of the prior, and the pose weights; default
+        the shipped ones.
+    windows : int
+        Windows per hand of each file.
+    validation : float
+        Share of pieces held out.
+    spread : float
+        Prior width in log units (see :func:`~pianofinger.learning.objective.fit_theta`).
+    progress : callable, optional
+        ``progress(done, total)`` as the scores' contrasts are collected.
+
+    Raises
+    ------
+    ScoreError
+        If no file gives a usable window.
+    """
+    began = time.perf_counter()
+    start = params or DEFAULT_PARAMS
+    files, _ = training_files(paths)
+    train, held = split_validation(files, validation)
+    theta0 = np.maximum(theta_of(start), _FLOOR)
+    start = params_with(start, theta0)
+    found = collect(train + held, hand_size, start, windows, jobs, progress)
+    train_set = _stacked([c for f in train for c in found[f]])
+    held_set = _stacked([c for f in held for c in found[f]])
+    if train_set is None:
+        raise ScoreError(located(Path(paths[0]), "gave no usable windows (are the fingers written?)"))
+    theta, _ = fit_theta(train_set, theta0, spread)
+    ratio = _mean_cost(train_set, theta) / _mean_cost(train_set, theta0)
+    return FitResult(
+        params_with(start, theta, ratio), train, held, len(train_set.human),
+        0 if held_set is None else len(held_set.human),
+        _measure(train_set, held_set, theta0), _measure(train_set, held_set, theta),
+        dict(zip(FEATURE_NAMES, map(float, theta))), time.perf_counter() - began,
+    )
+
+
+def _quiet_worker() -> None:
+    """Reading warnings (such as zero-length PIG notes) would repeat every round; keep errors only."""
+    logging.getLogger("pianofinger").setLevel(logging.ERROR)
+
+
+def _stacked(contrasts: list[Contrast]) -> Stacked | None:
+    return Stacked.of(contrasts) if contrasts else None
+
+
+def _measure(train: Stacked, held: Stacked | None, theta) -> dict:
+    out = {"train_loss": choice_loss(train, theta)[0], "train_cheapest": human_cheapest(train, theta)}
+    if held is not None:
+        out.update(validation_loss=choice_loss(held, theta)[0], validation_cheapest=human_cheapest(held, theta))
+    return out
+
+
+def _mean_cost(stacked: Stacked, theta) -> float:
+    return float((stacked.human @ theta + stacked.fixed_human).mean())
+
+
+def _piece_key(path: Path) -> str:
+    match = PIG_NAME.match(path.name)
+    return match.group(1) if match else str(path)

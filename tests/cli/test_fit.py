@@ -1,0 +1,41 @@
+"""``pianofinger fit``: learn from a fingered score, write TOML that loads; errors are one line."""
+
+from __future__ import annotations
+
+import shutil
+
+from pianofinger import load_params
+from pianofinger.cli import main
+
+
+def test_fit_writes_parameters_that_load(runner, fixtures, tmp_path):
+    scores = tmp_path / "scores"
+    scores.mkdir()
+    for name in ("031-1_fingering.txt", "035-1_fingering.txt"):
+        shutil.copy(fixtures / "fingered_scales.txt", scores / name)
+    shutil.copy(fixtures / "fingered_scales.txt", scores / "001-1_fingering.txt")  # test set: left out
+    out = tmp_path / "learned.toml"
+    result = runner.invoke(main, ["fit", str(scores), "-o", str(out), "--windows", "4",
+                                  "--validation", "0.5", "--jobs", "1"])
+    assert result.exit_code == 0, result.output + result.stderr
+    assert "Left out 1 files of the PIG test set" in result.stderr
+    assert "Learned from 1 scores, 1 held out" in result.stdout
+    learned = load_params(out)
+    assert learned.weight("weak_finger") == 1.0
+    assert len(learned.weak_finger_penalty) == 5 and min(learned.weak_finger_penalty) > 0
+
+
+def test_fit_without_fingered_scores_is_a_one_line_error(runner, tmp_path):
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    out = tmp_path / "learned.toml"
+    result = runner.invoke(main, ["fit", str(empty), "-o", str(out)])
+    assert result.exit_code == 1
+    assert result.stderr.count("\n") == 1 and str(empty) in result.stderr
+    assert not out.exists()
+
+
+def test_fit_of_a_missing_path(runner, tmp_path):
+    result = runner.invoke(main, ["fit", str(tmp_path / "nowhere"), "-o", str(tmp_path / "x.toml")])
+    assert result.exit_code == 1
+    assert "no such file or folder" in result.stderr

@@ -1,0 +1,114 @@
+"""Learning the weights: features linear in the weights, the choice loss, the fit, the file split."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from pianofinger import load_piece
+from pianofinger.evaluator.params import DEFAULT_PARAMS, ModelParams
+from pianofinger.evaluator.passage import PassageEvaluator
+from pianofinger.hand import hand_model
+from pianofinger.learning.contrasts import FEATURE_NAMES, Contrast, hand_contrasts, step_features
+from pianofinger.learning.fit import params_with, split_validation, theta_of, training_files
+from pianofinger.learning.objective import Stacked, choice_loss, fit_theta, human_cheapest
+from pianofinger.timeline import group_members
+from pianofinger.touches import Hand
+
+
+@pytest.fixture
+def scales(fixtures):
+    """Two-octave C major scales, both hands, with the textbook fingering."""
+    return load_piece(fixtures / "fingered_scales.txt")
+
+
+@pytest.mark.parametrize("hand", list(Hand))
+def test_step_cost_is_linear_in_the_learned_parameters(scales, hand):
+    """cost = theta . features + fixed, step by step, so the fit sees the costs the search does."""
+    params = ModelParams(weak_finger_penalty=(0.2, 0.1, 0.3, 1.0, 1.5), weights={"path": 0.7},
+                         cost_weights={"weak_finger": 2.0, "posture": 0.1, "reach": 3e4})
+    touches = scales.touches(hand)
+    evaluator = PassageEvaluator(touches, hand, hand_model("M"), params)
+    state = evaluator.start()
+    for group in group_members(touches)[:8]:
+        step = evaluator.extend(state, tuple(t.finger for t in group))
+        features, fixed = step_features(step, evaluator.solver.cost_weights)
+        assert step.cost == pytest.approx(theta_of(params) @ features + fixed, rel=1e-9, abs=1e-12)
+        state = step.state
+
+
+def test_params_with_round_trips_theta():
+    theta = np.arange(1.0, len(FEATURE_NAMES) + 1)
+    learned = params_with(DEFAULT_PARAMS, theta, touch_cost_ratio=2.0)
+    assert np.allclose(theta_of(learned), theta)
+    assert learned.average_touch_cost == pytest.approx(2 * DEFAULT_PARAMS.average_touch_cost)
+
+
+def test_contrasts_of_a_fingered_scale(scales):
+    contrasts = hand_contrasts(scales.touches(Hand.RIGHT), Hand.RIGHT, hand_model("M"), DEFAULT_PARAMS, count=5)
+    assert len(contrasts) == 5
+    for contrast in contrasts:
+        assert contrast.human.shape == (len(FEATURE_NAMES),)
+        assert 1 <= len(contrast.others) <= 4  # single notes: the other four fingers, less the infeasible
+        assert np.all(np.isfinite(contrast.others))
+        # the same touches are played either way, so the fingers' total time on keys is close
+        assert contrast.others[:, -5:].sum(axis=1) == pytest.approx(contrast.human[-5:].sum(), rel=0.3)
+
+
+def _random_stacked(seed: int, contrasts: int = 40, alternatives: int = 4, features: int = 5) -> Stacked:
+    rng = np.random.default_rng(seed)
+    items = []
+    for _ in range(contrasts):
+        others = rng.random((rng.integers(1, alternatives + 1), features))
+        items.append(Contrast(rng.random(features), others, 0.1, np.full(len(others), 0.2), "random"))
+    return Stacked.of(items)
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.integers(0, 10_000))
+def test_choice_loss_gradient_matches_finite_differences(seed):
+    stacked = _random_stacked(seed)
+    theta = np.random.default_rng(seed + 1).random(5) * 3
+    loss, grad = choice_loss(stacked, theta)
+    step = 1e-6
+    numeric = [(choice_loss(stacked, theta + step * e)[0] - choice_loss(stacked, theta - step * e)[0]) / (2 * step)
+               for e in np.eye(5)]
+    assert np.allclose(grad, numeric, rtol=1e-5, atol=1e-7)
+    assert loss > 0
+
+
+def test_fit_finds_the_weights_that_make_human_choices_cheapest():
+    """Synthetic contrasts whose human choice is cheapest under hidden weights far from the start."""
+    rng = np.random.default_rng(3)
+    hidden = np.array([5.0, 0.2, 1.0, 3.0, 0.1])
+    items = []
+    for _ in range(300):
+        options = rng.random((5, 5))
+        best = int(np.argmin(options @ hidden))
+        others = np.delete(options, best, axis=0)
+        items.append(Contrast(options[best], others, 0.0, np.zeros(len(others)), "synthetic"))
+    stacked = Stacked.of(items)
+    start = np.ones(5)
+    theta, _ = fit_theta(stacked, start, spread=3.0)
+    assert human_cheapest(stacked, start) < 0.6
+    assert human_cheapest(stacked, theta) > 0.9
+    assert choice_loss(stacked, theta)[0] < choice_loss(stacked, start)[0]
+
+
+def test_training_files_leave_out_the_pig_test_set(tmp_path):
+    for name in ("001-1_fingering.txt", "030-2_fingering.txt", "031-1_fingering.txt", "031-2_fingering.txt",
+                 "150-1_fingering.txt", "notes.md"):
+        (tmp_path / name).write_text("", encoding="utf-8")
+    files, skipped = training_files([tmp_path])
+    assert [f.name for f in files] == ["031-1_fingering.txt", "031-2_fingering.txt", "150-1_fingering.txt"]
+    assert skipped == 2
+
+
+def test_validation_split_keeps_a_piece_together(tmp_path):
+    files = [tmp_path / f"{n:03d}-{a}_fingering.txt" for n in range(31, 61) for a in (1, 2)]
+    train, held = split_validation(files, 0.2)
+    assert len(held) == 12 and len(train) == 48
+    assert {f.name[:3] for f in train}.isdisjoint({f.name[:3] for f in held})
+    assert split_validation(files, 0.0) == (files, [])
