@@ -41,10 +41,13 @@ class Pieces(click.ParamType):
 @model_options
 @click.option("--estimates", "estimates_dir", type=click.Path(path_type=Path, file_okay=False), default=None,
               metavar="DIR", help="Score the estimates in DIR (NNN-1_fingering.txt) instead of running the search.")
+@click.option("--confusion", "show_confusion", is_flag=True,
+              help="Also print the finger confusion matrices (estimate against annotators).")
 @click.option("--json", "as_json", is_flag=True, help="Print the results as one JSON document.")
 @click.option("--quiet", "-q", is_flag=True, help="Print neither warnings nor progress.")
 @click.pass_context
-def benchmark(ctx, pig_dir, out_dir, pieces, jobs, hand_size, params_file, estimates_dir, as_json, quiet):
+def benchmark(ctx, pig_dir, out_dir, pieces, jobs, hand_size, params_file, estimates_dir, show_confusion, as_json,
+              quiet):
     """Finger the PIG test pieces from their notes and score them against the human fingerings.
 
     PIG_DIR is the PIG dataset (the folder holding FingeringFiles/). Each piece
@@ -72,11 +75,16 @@ def benchmark(ctx, pig_dir, out_dir, pieces, jobs, hand_size, params_file, estim
             estimates_dir = out_dir
         done = [p for p in pieces if p not in {item.piece for item in failed}]
         scored = bench.score_estimates(pig_dir, estimates_dir, done)
+        counts = bench.confusion_counts(pig_dir, estimates_dir, done) if show_confusion else None
     document = bench.results_document(scored, failed, seconds)
+    if counts is not None:
+        document["confusion"] = counts
     if as_json:
         click.echo(json.dumps(document, indent=1))
     else:
         _print_table(document, estimates_dir)
+        if counts is not None:
+            _print_confusion(counts)
         if seconds:
             notes = sum(p["notes"] for p in document["pieces"] if p["seconds"] is not None)
             spent = sum(seconds.values())
@@ -143,3 +151,14 @@ def _print_table(document: dict, estimates_dir: Path) -> None:
     click.echo(_row("mean", mean["notes"], mean["rates"], mean["hands"]))
     count = mean["pieces"]
     click.echo(f"Rates in %; mean = plain mean of the {count} per-piece rates; estimates in {estimates_dir}")
+
+
+def _print_confusion(counts: dict) -> None:
+    for hand, rows in counts.items():
+        total = sum(map(sum, rows))
+        click.echo(f"\n{hand} hand: % of (note, annotator) pairs; rows the estimate, columns the annotator")
+        click.echo("estimate " + "".join(f"{a:>7}" for a in range(1, 6)))
+        for finger in (1, 2, 3, 4, 5, 0):
+            label = str(finger) if finger else "none"
+            cells = "".join(f"{100 * rows[finger][a] / total if total else 0:7.1f}" for a in range(1, 6))
+            click.echo(f"{label:<9}{cells}")

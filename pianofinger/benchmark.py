@@ -21,8 +21,10 @@ from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
+
 from pianofinger.errors import ScoreError, located
-from pianofinger.metrics import HANDS, METRICS, PieceScore, mean_rates, score_files
+from pianofinger.metrics import HANDS, METRICS, PieceScore, confusion, mean_rates, read_fingers, score_files
 
 #: The PIG test set (the paper's pieces 001-030); pieces 031-150 are for training.
 TEST_PIECES = tuple(range(1, 31))
@@ -202,6 +204,20 @@ def score_estimates(pig_dir, estimates_dir, pieces) -> list[tuple[PieceScore, Pa
         estimate = estimate_file(estimates_dir, piece)
         scored.append((score_files(estimate, annotator_files(folder, piece), f"{piece:03d}"), estimate))
     return scored
+
+
+def confusion_counts(pig_dir, estimates_dir, pieces) -> dict[str, list[list[int]]]:
+    """Finger confusion summed over ``pieces``: ``{"right", "left"} -> 6 x 6`` counts, rows the
+    estimated finger (0: none or the other hand), columns the annotators' (0 unused), one
+    count per note and annotator (:func:`pianofinger.metrics.confusion`)."""
+    folder = fingering_folder(pig_dir)
+    total = {hand: np.zeros((6, 6), dtype=int) for hand in HANDS}
+    for piece in pieces:
+        estimate = read_fingers(estimate_file(Path(estimates_dir), piece))
+        counts = confusion(estimate, [read_fingers(p) for p in annotator_files(folder, piece)])
+        for hand in HANDS:
+            total[hand] += counts[hand]
+    return {hand: total[hand].tolist() for hand in HANDS}
 
 
 def results_document(scored, failed=(), seconds=None) -> dict:

@@ -237,6 +237,25 @@ def score_files(estimate, annotators, name: str = "") -> PieceScore:
     return score_piece(read_fingers(estimate), [read_fingers(path) for path in annotators], name)
 
 
+def confusion(estimate: PigFingers, annotators: Sequence[PigFingers]) -> dict[str, np.ndarray]:
+    """Finger confusion counts per hand: ``{"right", "left"} -> (6, 6)`` array whose entry
+    [e, a] counts (note, annotator) pairs where the annotator wrote finger a (1-5, first
+    finger of a substitution) and the estimate finger e, with e = 0 when the estimate names
+    no finger or one of the other hand.  The hand is the annotator's.
+    """
+    for other in annotators:
+        _check_aligned(estimate, other)
+    est = np.array(estimate.fingers)
+    counts = {hand: np.zeros((6, 6), dtype=int) for hand in HANDS}
+    for other in annotators:
+        truth = np.array(other.fingers)
+        for hand, sign in (("right", 1), ("left", -1)):
+            mine = np.flatnonzero(truth * sign > 0)
+            guessed = np.where(est[mine] * sign > 0, np.abs(est[mine]), 0)
+            np.add.at(counts[hand], (guessed, np.abs(truth[mine])), 1)
+    return counts
+
+
 def mean_rates(scores: Sequence[PieceScore]) -> dict:
     """The plain means over pieces: ``{"rates": {...}, "hand_rates": {"right": {...}, "left": {...}}}``.
 

@@ -10,6 +10,7 @@ from pianofinger.errors import ScoreError
 from pianofinger.metrics import (
     SWITCH_COSTS,
     PigFingers,
+    confusion,
     mean_rates,
     read_fingers,
     score_files,
@@ -223,3 +224,18 @@ def test_the_published_hmm_results_are_reproduced(pig_folder, method):
     expected, digits = PUBLISHED[method]
     means = mean_rates(scores)["rates"]
     assert tuple(round(100 * means[m], digits) for m in ("gen", "high", "soft", "rec")) == expected
+
+
+def test_confusion_counts_each_note_once_per_annotator_by_the_annotators_hand():
+    estimate = fingers([1, 2, -5, 3, 0])
+    first = fingers([1, 3, -5, -1, 2])
+    second = fingers([2, 2, -4, 3, 2])
+    counts = confusion(estimate, [first, second])
+    assert counts["right"].sum() + counts["left"].sum() == 10
+    right, left = counts["right"], counts["left"]
+    assert right[1, 1] == 1 and right[1, 2] == 1  # note 0: estimated 1, annotated 1 and 2
+    assert right[2, 3] == 1 and right[2, 2] == 1
+    assert left[5, 5] == 1 and left[5, 4] == 1
+    assert left[0, 1] == 1  # note 3: the estimate's finger is of the other hand
+    assert right[3, 3] == 1 and right[0, 2] == 2  # note 4 unfingered
+

@@ -158,6 +158,20 @@ def test_scores_existing_estimates_without_searching(runner, dataset, tmp_path, 
     assert not (tmp_path / "pig-estimates").exists()
 
 
+def test_confusion_matrices_of_existing_estimates(runner, dataset, tmp_path):
+    estimates = tmp_path / "est"
+    estimates.mkdir()
+    (estimates / "001-1_fingering.txt").write_text(pig_text(NOTES[1], ["1", "-5", "3", "3"]), encoding="utf-8")
+    result = run(runner, dataset, "--pieces", "1", "--estimates", estimates, "--confusion", "--json")
+    assert result.exit_code == 0, result.output
+    right, left = (json.loads(result.stdout)["confusion"][h] for h in ("right", "left"))
+    # right hand C4 E4 G4 as 1 3 3 against 1 2 3 and 1 3 5; left C3 as 5 against 5 and 5
+    assert right[1][1] == 2 and right[3][2] == 1 and right[3][3] == 2 and right[3][5] == 1
+    assert left[5][5] == 2 and sum(map(sum, right)) + sum(map(sum, left)) == 8
+    table = run(runner, dataset, "--pieces", "1", "--estimates", estimates, "--confusion")
+    assert "right hand: % of (note, annotator) pairs" in table.stdout
+
+
 @pytest.mark.parametrize("option", [["-o", "x"], ["--jobs", "2"], ["--hand-size", "L"], ["--params", "p.toml"]])
 def test_search_options_are_bad_usage_with_estimates(runner, dataset, tmp_path, option):
     result = run(runner, dataset, "--estimates", tmp_path, *option)
