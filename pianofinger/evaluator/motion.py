@@ -14,7 +14,7 @@ import numpy as np
 
 from pianofinger.evaluator.passage import configuration_at
 from pianofinger.evaluator.pose import PoseSolver
-from pianofinger.evaluator.states import STATE_NAMES, TouchPlan
+from pianofinger.evaluator.states import PUSH, SOUND, STATE_NAMES, TouchPlan
 from pianofinger.touches import Hand
 
 #: Seconds shown before the first prefly and after the last touch is released.
@@ -122,8 +122,10 @@ def build_motion(plans: list[TouchPlan], touches, solver: PoseSolver, hand: Hand
     just covers the distance (Kim, Table 1); and an idle finger moves toward
     its optimised posture no faster than :data:`FREE_JOINT_SPEED` while it
     holds no key (push, sound-generate), so the switch to the shared idle
-    angles, or a flight near a joint limit, does not make it jump; its tip then
-    lags the planned path for a few frames, which the Motion shows as it is.
+    angles, or a flight near a joint limit, does not make it jump; the same
+    limit applied backwards in time makes a flying finger set off early enough
+    to reach the posture it lands with.  Its tip then leaves the planned path
+    for a few frames, which the Motion shows as it is.
     """
     if not plans:
         raise ValueError("Expected at least one touch plan")
@@ -160,6 +162,7 @@ def build_motion(plans: list[TouchPlan], touches, solver: PoseSolver, hand: Hand
         tips = points[i, :, 3, :]
         states[i] = config.states
         cost_rate[i] = solver.cost_rate(solution)
+    _arrive_in_time(postures, points, wrist, states, max_step, solver)
     if hand is Hand.LEFT:
         points, wrist = _mirror(points, wrist)
     by_index = {t.index: t for t in touches}
@@ -169,6 +172,22 @@ def build_motion(plans: list[TouchPlan], touches, solver: PoseSolver, hand: Hand
         for p in sorted(plans, key=lambda p: p.index)
     )
     return Motion(fps, hand, played, times, wrist, postures, points, states, cost_rate, solver.model.couplings)
+
+
+def _arrive_in_time(postures, points, wrist, states, max_step: float, solver: PoseSolver) -> None:
+    """Rate-limit the free digits backwards in time too, in place, so a lagging finger sets
+    off early enough to reach the posture it lands with (push, sound-generate) without a
+    jump; the frames where a digit holds its key are left as solved."""
+    hard = np.isin(states, (PUSH, SOUND))
+    for i in range(len(postures) - 2, -1, -1):
+        free = np.flatnonzero(~hard[i])
+        if free.size == 0:
+            continue
+        limited = postures[i + 1, free] + np.clip(postures[i, free] - postures[i + 1, free], -max_step, max_step)
+        if np.array_equal(limited, postures[i, free]):
+            continue
+        postures[i, free] = limited
+        points[i] = solver.hand_points(wrist[i], postures[i])
 
 
 def _active_plans(t: float, ordered: list[TouchPlan], launched: dict, tips: np.ndarray, speed: float):

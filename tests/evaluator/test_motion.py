@@ -188,9 +188,9 @@ def wrist_shifts(m) -> np.ndarray:
 
 @pytest.mark.xfail(
     strict=True,
-    reason="model limitation: joints jump where a flying finger lands (prefly -> push), up to 26.7 deg in one "
-    "frame (bach_rh, ring PIP; bach_lh 26.6, index PIP; scale 20.2, index PIP; chords 13.4): the terms acting "
-    "on the finger switch with its state and the warm-started optimum moves to another basin",
+    reason="model limitation: a finger holding its key follows the wrist, which can move to another minimum when "
+    "another finger changes state: 20.0 deg in one frame (scale, t = 1.73 s, ring PIP on B4 while the little finger "
+    "flies to C5); every other joint, flying fingers landing included, moves at most 14.7 deg (bach_rh)",
 )
 def test_no_joint_moves_more_than_15_degrees_per_frame():
     worst, text = worst_steps(angle_steps)
@@ -200,8 +200,8 @@ def test_no_joint_moves_more_than_15_degrees_per_frame():
 @pytest.mark.xfail(
     strict=True,
     reason="model limitation: a finger holding its key follows the wrist, and when another finger's state "
-    "change moves the wrist to another minimum its joints jump too: 19.6 deg in one frame (scale, t = 1.73 s, "
-    "ring on B4 while the little finger flies to C5), 18.0 deg (bach_rh, t = 3.42 s)",
+    "change moves the wrist to another minimum its joints jump too: 20.0 deg in one frame (scale, t = 1.73 s, "
+    "ring on B4 while the little finger flies to C5); 9.6 deg at most elsewhere (chords)",
 )
 def test_a_finger_holding_its_key_moves_at_most_15_degrees_per_frame():
     worst, text = worst_steps(held_steps)
