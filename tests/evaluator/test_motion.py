@@ -199,9 +199,10 @@ def test_no_joint_moves_more_than_15_degrees_per_frame():
 
 @pytest.mark.xfail(
     strict=True,
-    reason="model limitation: a finger holding its key follows the wrist, and when another finger's state "
-    "change moves the wrist to another minimum its joints jump too: 20.0 deg in one frame (scale, t = 1.73 s, "
-    "ring on B4 while the little finger flies to C5); 9.6 deg at most elsewhere (chords)",
+    reason="model limitation: a finger holding its key follows the wrist, and near the posture where the two "
+    "IK branches of its MCP/PIP pair meet a small wrist motion swaps flexion between them: 20.0 deg in one frame "
+    "(scale, t = 1.73 s, ring on B4, MCP 48 -> 32 deg, PIP 27 -> 45 deg while the wrist pitches 2.6 deg; capping the "
+    "wrist's rotation at 2 rad/s made it worse); 9.6 deg at most elsewhere (chords)",
 )
 def test_a_finger_holding_its_key_moves_at_most_15_degrees_per_frame():
     worst, text = worst_steps(held_steps)
