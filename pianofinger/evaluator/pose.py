@@ -67,6 +67,10 @@ class PoseSolution:
 
 #: Azimuths (rad) of the extra starts tried when a relaxed level hand cannot reach the targets.
 RESTART_AZIMUTHS = (-0.35, 0.35, -0.6, 0.6)
+#: Fastest the wrist moves between animation frames: m/s for x, y, z and rad/s for the
+#: angles (0.6 m/s and 6 rad/s: 10 mm and 5.7 deg a frame at 60 fps; a pianist's hand
+#: jumps an octave, 16 cm, in about 0.25 s).
+WRIST_TOP_SPEED = np.array([0.6, 0.6, 0.6, 6.0, 6.0, 6.0])
 #: Longest first step (m or rad) Powell tries along each unknown.
 _SCALES = np.array([0.03, 0.03, 0.03, 0.3, 0.3, 0.3, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5])
 
@@ -87,6 +91,10 @@ class PoseSolver:
         self.params = params
         self.weights = _weights(params.weight)
         self.cost_weights = _weights(params.cost_weight)
+        # the weak-finger term does not depend on the pose (only on which digits touch), so
+        # Powell is not given it: its relative stopping test would make poses depend on it
+        self._minimised = self.weights.copy()
+        self._minimised[COST_TERMS["weak_finger"].index] = 0.0
         self._orient = np.asarray(params.orientation_weights, dtype=float)
         self._weak = np.asarray(params.weak_finger_penalty, dtype=float)
         # reach of a relaxed hand, wrist to each fingertip, for the start guess
@@ -143,7 +151,7 @@ class PoseSolver:
         m, p = self.model, self.params
         return (
             full, free, m.bases, m.base_rotations, m.segments, m.couplings, m.limits,
-            nonidle, touching, hard, targets, q_start, m.neutral, self.weights, self._orient, self._weak,
+            nonidle, touching, hard, targets, q_start, m.neutral, self._minimised, self._orient, self._weak,
             float(p.tip_clearance), float(p.key_clearance),
             np.zeros(6) if anchor is None else np.asarray(anchor, dtype=float), float(anchor_rate),
         )
@@ -189,6 +197,13 @@ class PoseSolver:
         """What Powell is given: ``(args, x0, lower, upper, scales)`` over the free unknowns
         (an idle thumb's and idle fingers' joints are free only when some are idle)."""
         lower, upper = self.bounds(targets, hard if hard.any() else nonidle, full)  # the keys must be inside
+        if anchor is not None and anchor_rate > 0.0:
+            # between frames the wrist moves at most its top speed times the frame time
+            step = WRIST_TOP_SPEED / anchor_rate
+            near_low = np.maximum(lower[:6], np.asarray(anchor) - step)
+            near_high = np.minimum(upper[:6], np.asarray(anchor) + step)
+            if np.all(near_low <= near_high):
+                lower[:6], upper[:6] = near_low, near_high
         full = np.clip(full, lower, upper)
         free_mask = np.ones(N_VARIABLES, dtype=bool)
         if nonidle[0]:

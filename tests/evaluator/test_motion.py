@@ -188,9 +188,10 @@ def wrist_shifts(m) -> np.ndarray:
 
 @pytest.mark.xfail(
     strict=True,
-    reason="model limitation: a finger holding its key follows the wrist, which can move to another minimum when "
-    "another finger changes state: 20.0 deg in one frame (scale, t = 1.73 s, ring PIP on B4 while the little finger "
-    "flies to C5); every other joint, flying fingers landing included, moves at most 14.7 deg (bach_rh)",
+    reason="model limitation: a finger holding its key follows the wrist, and near the posture where the two IK "
+    "branches of its MCP/PIP pair meet a small wrist motion swaps flexion between them: 17.1 deg in one frame "
+    "(scale, t = 1.73 s, ring PIP on B4 while the little finger flies to C5); every other joint, flying fingers "
+    "landing included, moves at most 13.4 deg",
 )
 def test_no_joint_moves_more_than_15_degrees_per_frame():
     worst, text = worst_steps(angle_steps)
@@ -200,9 +201,9 @@ def test_no_joint_moves_more_than_15_degrees_per_frame():
 @pytest.mark.xfail(
     strict=True,
     reason="model limitation: a finger holding its key follows the wrist, and near the posture where the two "
-    "IK branches of its MCP/PIP pair meet a small wrist motion swaps flexion between them: 20.0 deg in one frame "
-    "(scale, t = 1.73 s, ring on B4, MCP 48 -> 32 deg, PIP 27 -> 45 deg while the wrist pitches 2.6 deg; capping the "
-    "wrist's rotation at 2 rad/s made it worse); 9.6 deg at most elsewhere (chords)",
+    "IK branches of its MCP/PIP pair meet a small wrist motion swaps flexion between them: 17.1 deg in one frame "
+    "(scale, t = 1.73 s, ring on B4, MCP 47 -> 33 deg, PIP 28 -> 45 deg while the wrist moves at most 10 mm and "
+    "5.7 deg a frame); 10.9 deg at most elsewhere (chords)",
 )
 def test_a_finger_holding_its_key_moves_at_most_15_degrees_per_frame():
     worst, text = worst_steps(held_steps)
