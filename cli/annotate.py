@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import click
@@ -26,10 +27,12 @@ HANDS = {"both": (Hand.RIGHT, Hand.LEFT), "right": (Hand.RIGHT,), "left": (Hand.
 @click.option("--report", type=click.Path(path_type=Path, dir_okay=False), default=None, metavar="FILE.json",
               help="Also write a JSON report: every note's finger and cost share, totals, search statistics.")
 @click.option("--ignore-existing", is_flag=True, help="Ignore fingers printed in the score instead of keeping them.")
+@click.option("--jobs", "-j", type=click.IntRange(min=1), default=None,
+              help="Processes: with 2, the hands of a long piece are searched at once (default: 2 on 2+ cores).")
 @score_options
 @click.option("--quiet", "-q", is_flag=True, help="Print neither warnings nor progress.")
-def annotate(score, output, hand_size, params_file, hands, alternatives, report, ignore_existing, format_, tempo,
-             split, quiet):
+def annotate(score, output, hand_size, params_file, hands, alternatives, report, ignore_existing, jobs, format_,
+             tempo, split, quiet):
     """Decide a finger for every note of SCORE and write the fingered score.
 
     Fingers printed in the score are kept (unless --ignore-existing); notes
@@ -47,7 +50,7 @@ def annotate(score, output, hand_size, params_file, hands, alternatives, report,
             result = pianofinger.annotate_file(
                 score, output, format=format_, tempo=tempo, split=split, hands=HANDS[hands], hand_size=hand_size,
                 params=params, alternatives=alternatives, respect_printed=not ignore_existing, report=report,
-                progress=progress,
+                progress=progress, jobs=jobs if jobs is not None else min(2, os.cpu_count() or 1),
             )
         finally:
             progress.close()

@@ -64,6 +64,7 @@ def annotate_file(
     respect_printed: bool = True,
     report=None,
     progress=None,
+    jobs: int = 1,
 ) -> Annotation:
     """Finger every note of a score and write the fingered score (and a JSON report).
 
@@ -74,8 +75,9 @@ def annotate_file(
     output : str or Path, optional
         Where to write; its suffix picks the writer (.musicxml/.xml/.mxl for a
         MusicXML score, .txt for PIG).  Default: :func:`default_output`.
-    hands, hand_size, params, alternatives, respect_printed, progress
-        Passed to :func:`pianofinger.search.find_fingering`.
+    hands, hand_size, params, alternatives, respect_printed, progress, jobs
+        Passed to :func:`pianofinger.search.find_fingering` (``jobs`` 2 searches the
+        two hands of a long piece at once).
     report : str or Path, optional
         Also write the JSON report (docs/report.md) there.
 
@@ -98,9 +100,8 @@ def annotate_file(
     piece = load_piece(path, format=kind, tempo=tempo, split=split)
     fingering = find_fingering(
         piece, hands=hands, model=hand_model(hand_size), params=params, alternatives=alternatives,
-        respect_printed=respect_printed, progress=progress,
+        respect_printed=respect_printed, progress=progress, jobs=jobs,
     )
-    seconds = time.perf_counter() - began
     if output.suffix.lower() in MUSICXML_SUFFIXES:
         from pianofinger.writers.musicxml import annotate_musicxml
 
@@ -109,6 +110,7 @@ def annotate_file(
         from pianofinger.writers.pig import write_pig
 
         write_pig(fingering, output)
+    seconds = time.perf_counter() - began  # reading, searching and writing the score
     if report is not None:
         from pianofinger.writers.report import write_report
 

@@ -29,8 +29,10 @@ MAX_UNPLAYABLE = 50
 HELD_OVER_S = 0.05
 #: Shortest a let-go note is held (s).
 MIN_HOLD_S = 0.02
+#: Fewest touches in each hand for the hands to be searched in two processes.
+PARALLEL_MIN_TOUCHES = 150
 
-__all__ = ["DEFAULT_BUDGET", "find_fingering", "find_hand_fingering"]
+__all__ = ["DEFAULT_BUDGET", "PARALLEL_MIN_TOUCHES", "find_fingering", "find_hand_fingering"]
 
 
 def find_fingering(
@@ -44,6 +46,7 @@ def find_fingering(
     budget: int | None = DEFAULT_BUDGET,
     respect_printed: bool = True,
     progress: Callable[[Hand, int, int], None] | None = None,
+    jobs: int = 1,
 ) -> Fingering:
     """Decide a finger for every note of ``piece``.
 
@@ -65,23 +68,67 @@ def find_fingering(
         Keep fingers printed in the score (constraints of the search).
     progress : callable, optional
         Called as ``progress(hand, groups_done, groups_total)``.
+    jobs : int
+        With 2 or more, the left hand is searched in a worker process while this
+        one searches the right (when both hands have at least
+        :data:`PARALLEL_MIN_TOUCHES` touches; a worker takes about a second to start).
     """
     model = model or hand_model("M")
     params = params or DEFAULT_PARAMS
-    results = {}
+    options = {"alternatives": alternatives, "heuristic_weight": heuristic_weight, "budget": budget,
+               "respect_printed": respect_printed}
+    wanted = [hand for hand in Hand if hand in hands]
+    parallel = jobs >= 2 and len(wanted) == 2 and all(len(piece.touches(h)) >= PARALLEL_MIN_TOUCHES for h in wanted)
+    results = {hand: HandFingering(hand, piece.touches(hand), (None,) * len(piece.touches(hand)),
+                                   (0.0,) * len(piece.touches(hand)), 0.0) for hand in Hand if hand not in hands}
+    if parallel:
+        results.update(_both_hands_at_once(piece, model, params, options, progress))
+    else:
+        for hand in wanted:
+            report = (lambda done, total, h=hand: progress(h, done, total)) if progress else None
+            results[hand] = find_hand_fingering(piece.touches(hand), hand, model, params, progress=report, **options)
     for hand in Hand:
-        touches = piece.touches(hand)
-        if hand in hands:
-            results[hand] = find_hand_fingering(
-                touches, hand, model, params, alternatives=alternatives, heuristic_weight=heuristic_weight,
-                budget=budget, respect_printed=respect_printed,
-                progress=(lambda done, total, h=hand: progress(h, done, total)) if progress else None,
-            )
-        else:
-            results[hand] = HandFingering(hand, touches, (None,) * len(touches), (0.0,) * len(touches), 0.0)
         for message in results[hand].warnings:
             log.warning(f"{piece.path}, {hand.value} hand, {message}")
     return Fingering(piece, results[Hand.RIGHT], results[Hand.LEFT])
+
+
+def _both_hands_at_once(piece, model, params, options, progress) -> dict:
+    """The left hand in a worker process, the right here; progress of both is passed on."""
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    manager = multiprocessing.Manager() if progress else None
+    queue = manager.Queue() if manager else None
+
+    def relay():
+        while queue is not None and not queue.empty():
+            progress(Hand.LEFT, *queue.get())
+
+    try:
+        with ProcessPoolExecutor(max_workers=1) as pool:
+            left = pool.submit(_hand_in_worker, piece.touches(Hand.LEFT), model, params, options, queue)
+
+            def report_right(done, total):
+                relay()
+                progress(Hand.RIGHT, done, total)
+
+            right = find_hand_fingering(piece.touches(Hand.RIGHT), Hand.RIGHT, model, params,
+                                        progress=report_right if progress else None, **options)
+            while progress is not None and not left.done():
+                relay()
+                time.sleep(0.1)
+            result = {Hand.RIGHT: right, Hand.LEFT: left.result()}
+            relay()
+            return result
+    finally:
+        if manager is not None:
+            manager.shutdown()
+
+
+def _hand_in_worker(touches, model, params, options, queue) -> HandFingering:
+    report = (lambda done, total: queue.put((done, total))) if queue is not None else None
+    return find_hand_fingering(touches, Hand.LEFT, model, params, progress=report, **options)
 
 
 def find_hand_fingering(touches, hand: Hand, model: HandModel, params: ModelParams, *, alternatives: int = 0,

@@ -1,6 +1,7 @@
 """The fingering problem: A* against exhaustive search, constraints, unplayable passages."""
 
 import math
+from pathlib import Path
 
 import numpy as np
 from hypothesis import HealthCheck, given, settings
@@ -112,6 +113,23 @@ def test_the_search_is_deterministic():
     first = find_hand_fingering(touches, Hand.RIGHT, MODEL, DEFAULT_PARAMS)
     second = find_hand_fingering(touches, Hand.RIGHT, MODEL, DEFAULT_PARAMS)
     assert first.fingers == second.fingers and first.cost == second.cost
+
+
+def test_the_hands_in_two_processes_finger_as_in_one(monkeypatch):
+    from pianofinger import load_piece
+
+    monkeypatch.setattr("pianofinger.search.PARALLEL_MIN_TOUCHES", 1)
+    whole = load_piece(Path(__file__).resolve().parents[2] / "fixtures" / "bach_invention_opening.musicxml")
+    piece = make_piece([t for t in whole.touches(Hand.RIGHT) + whole.touches(Hand.LEFT) if t.start < 2.0], None, "test")
+    assert all(piece.touches(hand) for hand in Hand)
+    calls = []
+    serial = find_fingering(piece)
+    both = find_fingering(piece, jobs=2, progress=lambda hand, done, total: calls.append((hand, done, total)))
+    for hand in Hand:
+        assert both.hand(hand).fingers == serial.hand(hand).fingers
+        assert both.hand(hand).cost == serial.hand(hand).cost
+        groups = max(total for h, _, total in calls if h is hand)
+        assert (hand, groups, groups) in calls  # each hand's progress reaches its end
 
 
 def test_flat_pair_spans_reach_an_octave_with_thumb_and_little_finger():
