@@ -2,7 +2,7 @@
 with length, and pianoplayer 3.0.2 on the same scores (not a test; results go to
 docs/benchmarks.md).
 
-    python bench/search_speed.py [--pianoplayer PATH] [--pig-dir DIR] [--pieces NAME ...]
+    python bench/search_speed.py [--pianoplayer PATH] [--pig-dir DIR] [--pieces NAME ...] [--jobs 2]
 
 ``--pianoplayer`` is the ``pianoplayer`` script of a separate virtual environment
 (``python -m venv /tmp/ppvenv && /tmp/ppvenv/bin/pip install pianoplayer==3.0.2``);
@@ -16,7 +16,6 @@ import subprocess
 import sys
 import tempfile
 import time
-from dataclasses import replace
 from pathlib import Path
 
 from pianofinger import annotate_file, load_piece
@@ -38,10 +37,11 @@ def corpus_path(work: str) -> Path:
     return Path(str(corpus.getWork(work)))
 
 
-def time_pianofinger(path: Path, out_dir: Path) -> dict:
+def time_pianofinger(path: Path, out_dir: Path, jobs: int = 1) -> dict:
     """Annotate ``path`` with pianofinger; seconds and search statistics."""
     began = time.perf_counter()
-    result = annotate_file(path, out_dir / f"{path.stem}.pf{'.txt' if path.suffix == '.txt' else '.musicxml'}")
+    result = annotate_file(path, out_dir / f"{path.stem}.pf{'.txt' if path.suffix == '.txt' else '.musicxml'}",
+                           respect_printed=path.suffix != ".txt", jobs=jobs)
     seconds = time.perf_counter() - began
     right, left = result.fingering.right.stats, result.fingering.left.stats
     solves, lookups = right.pose_solves + left.pose_solves, right.pose_lookups + left.pose_lookups
@@ -60,18 +60,18 @@ def time_pianoplayer(executable: str, path: Path, out_dir: Path) -> float | None
     return time.perf_counter() - began
 
 
-def growth(path: Path, repeats=(1, 2, 4)) -> list[tuple[int, int, float]]:
-    """(repeats, notes, seconds) of the search on a piece played 1x, 2x, 4x in a row."""
+def growth(path: Path, shares=(0.25, 0.5, 1.0)) -> list[tuple[float, int, float]]:
+    """(share, notes, seconds) of the search on the first quarter, half and all of a piece:
+    new music at each length, not a repeat."""
     piece = load_piece(path)
     length = max(t.end for t in piece.right + piece.left)
     rows = []
-    for n in repeats:
-        touches = [replace(t, start=t.start + i * length, end=t.end + i * length)
-                   for i in range(n) for t in piece.right + piece.left]
-        longer = make_piece(check_touches(touches), path, "musicxml")
+    for share in shares:
+        touches = [t for t in piece.right + piece.left if t.start < share * length]
+        part = make_piece(check_touches(touches), path, piece.format)
         began = time.perf_counter()
-        find_fingering(longer)
-        rows.append((n, longer.note_count, time.perf_counter() - began))
+        find_fingering(part, respect_printed=False)
+        rows.append((share, part.note_count, time.perf_counter() - began))
     return rows
 
 
@@ -80,6 +80,7 @@ def main() -> None:
     parser.add_argument("--pianoplayer", help="pianoplayer executable of a separate venv")
     parser.add_argument("--pig-dir", type=Path, default=ROOT.parent / "shared" / "data" / "pig")
     parser.add_argument("--pieces", nargs="*", default=list(CORPUS) + ["pig_001", "growth"])
+    parser.add_argument("--jobs", type=int, default=1, help="annotate's --jobs (2: the hands in two processes)")
     args = parser.parse_args()
     scores = {name: corpus_path(work) for name, work in CORPUS.items()}
     pig = args.pig_dir / "FingeringFiles" / "001-1_fingering.txt"
@@ -93,16 +94,16 @@ def main() -> None:
         for name, path in scores.items():
             if name not in args.pieces:
                 continue
-            ours = time_pianofinger(path, out)
+            ours = time_pianofinger(path, out, args.jobs)
             theirs = time_pianoplayer(args.pianoplayer, path, out) if args.pianoplayer and path.suffix != ".txt" else None
             theirs_text = f"{theirs:.1f}" if theirs is not None else "n/a"
             print(f"| {name} | {ours['notes']} | {ours['seconds']:.1f} | {ours['notes'] / ours['seconds']:.1f} | "
                   f"{ours['solves']} | {100 * ours['hit']:.0f} % | {theirs_text} |", flush=True)
-    if "growth" in args.pieces:
-        print("\n| repeats | notes | seconds | seconds per note |")
+    if "growth" in args.pieces and pig.exists():
+        print("\n| part of PIG 001 | notes | seconds | ms per note |")
         print("|---:|---:|---:|---:|")
-        for n, notes, seconds in growth(ROOT / "fixtures" / "demo_minuet.musicxml"):
-            print(f"| {n} | {notes} | {seconds:.1f} | {1000 * seconds / notes:.0f} ms |", flush=True)
+        for share, notes, seconds in growth(pig):
+            print(f"| {share:g} | {notes} | {seconds:.1f} | {1000 * seconds / notes:.0f} |", flush=True)
 
 
 if __name__ == "__main__":

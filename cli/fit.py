@@ -16,16 +16,18 @@ from ._common import HandSize, show_progress, user_errors, warnings_to_stderr
 @click.option("--hand-size", type=HandSize(), default="M", show_default=True,
               help="Hand size: S, M, L or the flat thumb-to-little span in cm.")
 @click.option("--params", "params_file", type=click.Path(path_type=Path, dir_okay=False), default=None,
-              metavar="FILE.toml", help="Starting parameters, and the centre of the prior (default: the shipped ones).")
+              metavar="FILE.toml", help="Starting parameters, and the centre of the prior (default: the hand-set ones).")
 @click.option("--windows", type=click.IntRange(1, 1000), default=20, show_default=True,
               help="Windows per hand of each score.")
+@click.option("--search-pieces", type=click.IntRange(0, 1000), default=0, show_default=True, metavar="N",
+              help="Then finger N training scores with the search and learn from where it disagrees with the human.")
 @click.option("--validation", type=click.FloatRange(0.0, 0.5), default=0.2, show_default=True,
               help="Share of the pieces held out to measure the fit.")
 @click.option("--spread", type=click.FloatRange(min=0.01), default=1.0, show_default=True,
               help="Prior width: how far (log units) a weight may move from its start.")
 @click.option("--jobs", "-j", type=click.IntRange(min=1), default=None, help="Worker processes (default: all cores).")
 @click.option("--quiet", "-q", is_flag=True, help="Print neither warnings nor progress.")
-def fit(sources, output, hand_size, params_file, windows, validation, spread, jobs, quiet):
+def fit(sources, output, hand_size, params_file, windows, search_pieces, validation, spread, jobs, quiet):
     """Learn the cost weights from fingered scores (PIG files, fingered MusicXML) in SOURCES.
 
     SOURCES are files or folders. PIG pieces 001-030, the test set, are always left
@@ -44,9 +46,10 @@ def fit(sources, output, hand_size, params_file, windows, validation, spread, jo
 
     shown = show_progress() and not quiet
 
-    def progress(done, total):
+    def progress(stage, done, total):
         if shown:
-            click.echo(f"\rCollecting windows: {done}/{total} scores", err=True, nl=False)
+            what = "Collecting windows" if stage == "windows" else "Searching"
+            click.echo(f"\r{what}: {done}/{total} scores", err=True, nl=False)
             if done == total:
                 click.echo(err=True)
 
@@ -55,7 +58,7 @@ def fit(sources, output, hand_size, params_file, windows, validation, spread, jo
         files, skipped = training_files(sources)
         if skipped and not quiet:
             click.echo(f"Left out {skipped} files of the PIG test set (pieces 001-030)", err=True)
-        result = fit_params(files, hand_size=hand_size, params=params, windows=windows,
+        result = fit_params(files, hand_size=hand_size, params=params, windows=windows, search_pieces=search_pieces,
                             validation=validation, spread=spread, jobs=jobs, progress=progress)
         write_atomic(output, params_to_toml(result.params))
     click.echo(f"{'windows':<18} {'count':>6} {'loss':>7} {'human cheapest':>15}")
@@ -66,5 +69,7 @@ def fit(sources, output, hand_size, params_file, windows, validation, spread, jo
         for label, measured in (("start", result.before), ("learned", result.after)):
             click.echo(f"{name + ', ' + label:<18} {count:>6} {measured[part + '_loss']:>7.3f} "
                        f"{100 * measured[part + '_cheapest']:>14.1f}%")
+    if result.search_contrasts:
+        click.echo(f"{result.search_contrasts} of the training contrasts are runs where the search disagreed")
     click.echo(f"Learned from {len(result.train_files)} scores, {len(result.validation_files)} held out, "
                f"in {result.seconds:.0f} s; parameters in {output}")

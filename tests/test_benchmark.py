@@ -20,7 +20,7 @@ from pianofinger.benchmark import (
     settings_record,
 )
 from pianofinger.errors import ScoreError
-from pianofinger.evaluator.params import ModelParams
+from pianofinger.evaluator.params import DEFAULT_PARAMS, ModelParams
 
 HEADER = "//Version: PianoFingering_v170101\n"
 
@@ -97,8 +97,9 @@ def test_pieces_already_estimated_are_not_planned_again(dataset, tmp_path):
 
 def test_the_settings_are_recorded_and_checked(tmp_path):
     record = settings_record("M", None)
-    assert record["hand_size"] == "M" and record["params"]["tip_speed"] == ModelParams().tip_speed
-    assert settings_record("M", ModelParams()) == record
+    assert record["hand_size"] == "M" and record["params"]["tip_speed"] == DEFAULT_PARAMS.tip_speed
+    assert settings_record("M", DEFAULT_PARAMS) == record
+    assert settings_record("M", ModelParams()) != record  # the hand-set parameters are other settings
     check_settings(tmp_path, record, has_estimates=False)
     assert json.loads((tmp_path / SETTINGS_FILE).read_text(encoding="utf-8")) == record
     check_settings(tmp_path, record, has_estimates=True)  # the same settings: resume

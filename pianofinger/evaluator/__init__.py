@@ -8,7 +8,7 @@ import numpy as np
 
 from pianofinger.evaluator.costs import COST_TERMS, TERM_NAMES
 from pianofinger.evaluator.motion import Motion, build_motion
-from pianofinger.evaluator.params import DEFAULT_PARAMS, ModelParams, load_params
+from pianofinger.evaluator.params import DEFAULT_PARAMS, HAND_SET_PARAMS, ModelParams, load_params
 from pianofinger.evaluator.passage import HandState, PassageEvaluator, Step
 from pianofinger.hand import HandModel, hand_model
 from pianofinger.timeline import group_members
@@ -18,6 +18,7 @@ __all__ = [
     "COST_TERMS",
     "DEFAULT_PARAMS",
     "Evaluation",
+    "HAND_SET_PARAMS",
     "HandState",
     "ModelParams",
     "Motion",

@@ -88,13 +88,19 @@ class ModelParams:
         return float(self.cost_weights.get(name, self.weight(name)))
 
 
-DEFAULT_PARAMS = ModelParams()
+#: The hand-set parameters: the field defaults above and the weights of the cost-term table.
+HAND_SET_PARAMS = ModelParams()
+#: Where the shipped parameters live: the cost weights learned from PIG pieces 031-150
+#: (``pianofinger fit``, docs/learning.md) on top of the hand-set pose model.
+LEARNED_PARAMS_FILE = Path(__file__).with_name("learned_params.toml")
 
 
-def load_params(path) -> ModelParams:
+def load_params(path, base: ModelParams | None = None) -> ModelParams:
     """Read a TOML file of parameters; keys are the field names of :class:`ModelParams`.
 
-    Cost weights go in a ``[weights]`` table.  Unknown keys are an error.
+    Pose weights go in a ``[weights]`` table, cost weights in ``[cost_weights]``.
+    What the file leaves out keeps its value in ``base`` (default: the shipped
+    :data:`DEFAULT_PARAMS`; weights are merged name by name).  Unknown keys are an error.
 
     Raises
     ------
@@ -123,8 +129,10 @@ def load_params(path) -> ModelParams:
         if bad:
             raise ParameterError(located(path, f"unknown cost terms in [{table}]: {', '.join(bad)}"))
         tables[table] = {name: _checked(path, f"{table}.{name}", value, 0.0) for name, value in given.items()}
-    values = {name: _checked(path, name, value, getattr(DEFAULT_PARAMS, name)) for name, value in data.items()}
-    return ModelParams(**values, **tables)
+    values = {name: _checked(path, name, value, getattr(HAND_SET_PARAMS, name)) for name, value in data.items()}
+    base = base if base is not None else DEFAULT_PARAMS
+    merged = {table: {**getattr(base, table), **given} for table, given in tables.items()}
+    return dataclasses.replace(base, **values, **merged)
 
 
 def _is_number(value) -> bool:
@@ -161,7 +169,10 @@ def params_to_toml(params: ModelParams) -> str:
             lines.append(f"{f.name} = {value!r}")
     lines.append("\n[weights]")
     lines += [f"{name} = {params.weight(name)!r}" for name in COST_TERMS]
-    if params.cost_weights:
-        lines.append("\n[cost_weights]")
-        lines += [f"{name} = {params.cost_weights[name]!r}" for name in COST_TERMS if name in params.cost_weights]
+    lines.append("\n[cost_weights]")
+    lines += [f"{name} = {params.cost_weight(name)!r}" for name in COST_TERMS]
     return "\n".join(lines) + "\n"
+
+
+#: The parameters every command uses unless given others (``--params``).
+DEFAULT_PARAMS = load_params(LEARNED_PARAMS_FILE, base=HAND_SET_PARAMS)

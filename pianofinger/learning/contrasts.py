@@ -78,42 +78,88 @@ def hand_contrasts(touches, hand: Hand, model: HandModel, params: ModelParams, *
                    context: int = 3, window: int = 2, name: str = "") -> list[Contrast]:
     """Contrasts at up to ``count`` windows of one hand's fingered touches (see the module
     docstring); windows where the human fingering is infeasible in the model are skipped."""
-    touches = tuple(touches)
-    groups = group_members(touches)
+    groups = group_members(tuple(touches))
     cache: dict = {}
     contrasts = []
     for k in window_positions(groups, count, window):
-        first, last = max(0, k - context), min(len(groups) - 1, k + window)
-        while first < k and _human_fingers(groups[first]) is None:
-            first += 1
-        part = [t for g in groups[first:last + 1] for t in g]
-        contrast = _window_contrast(part, hand, model, params, k - first, cache, f"{name} group {k + 1}")
+        placed = _placed(groups, k, k + window, context, hand, model, params, cache)
+        if placed is None:
+            continue
+        evaluator, state, human, at = placed
+        window_touches = [t for g in evaluator.groups for t in g]
+        problem = FingeringProblem(window_touches, hand, model, params, respect_printed=False, evaluator=evaluator)
+        others = [[choice] + human[at + 1:] for choice in problem.choices(at) if choice != human[at]]
+        contrast = _contrast(evaluator, state, human[at:], others, f"{name} group {k + 1}")
         if contrast is not None:
             contrasts.append(contrast)
     return contrasts
 
 
-def _window_contrast(part, hand, model, params, k, cache, where) -> Contrast | None:
-    problem = FingeringProblem(part, hand, model, params, respect_printed=False,
-                               evaluator=PassageEvaluator(part, hand, model, params, cache))
-    evaluator = problem.evaluator
+def run_contrasts(touches, hand: Hand, model: HandModel, params: ModelParams, searched, *, context: int = 3,
+                  after: int = 2, name: str = "") -> list[Contrast]:
+    """A contrast for every run of onset groups in which a searched fingering differs from
+    the human one: the human run against the searched run, the human's fingers around both.
+
+    ``searched`` holds a finger (or None) per touch, in ``touches`` order, as
+    :class:`~pianofinger.fingering.HandFingering` gives them.
+    """
+    touches = tuple(touches)
+    groups = group_members(touches)
+    finger_of = {t.index: f for t, f in zip(touches, searched)}
+    found = [tuple(finger_of[t.index] for t in g) for g in groups]
+    human = [_human_fingers(g) for g in groups]
+    differs = [h is not None and None not in f and f != h for h, f in zip(human, found)]
+    cache: dict = {}
+    contrasts = []
+    k = 0
+    while k < len(groups):
+        if not differs[k] or k == 0:
+            k += 1
+            continue
+        end = k
+        while end + 1 < len(groups) and differs[end + 1]:
+            end += 1
+        placed = _placed(groups, k, end + after, context, hand, model, params, cache)
+        if placed is not None:
+            evaluator, state, window_human, at = placed
+            tail = window_human[at + end - k + 1:]
+            contrast = _contrast(evaluator, state, window_human[at:], [found[k:end + 1] + tail],
+                                 f"{name} groups {k + 1}-{end + 1}")
+            if contrast is not None:
+                contrasts.append(contrast)
+        k = end + 1
+    return contrasts
+
+
+def _placed(groups, k: int, last: int, context: int, hand, model, params, cache):
+    """The human fingering played up to group ``k`` in a window of the groups from ``context``
+    before ``k`` to ``last``: (evaluator, state, human fingers of the window, k's place in
+    it), or None if the human fingering is missing or infeasible there."""
+    first, last = max(0, k - context), min(len(groups) - 1, last)
+    while first < k and _human_fingers(groups[first]) is None:
+        first += 1
+    part = [t for g in groups[first:last + 1] for t in g]
+    evaluator = PassageEvaluator(part, hand, model, params, cache)
     human = [_human_fingers(g) for g in evaluator.groups]
+    at = k - first
+    if None in human[:at + 1]:
+        return None
     state = evaluator.start()
-    for fingers in human[:k]:
-        if fingers is None:
-            return None
+    for fingers in human[:at]:
         step = evaluator.extend(state, fingers)
         if step.state is None:
             return None
         state = step.state
+    return evaluator, state, human, at
+
+
+def _contrast(evaluator: PassageEvaluator, state, human, alternatives, where: str) -> Contrast | None:
+    """The human continuation from ``state`` against each alternative continuation."""
     weights = evaluator.solver.cost_weights
-    mine = _continue(evaluator, state, human[k:], weights)
+    mine = _continue(evaluator, state, human, weights)
     if mine is None:
         return None
-    others = [
-        found for choice in problem.choices(k) if choice != human[k]
-        if (found := _continue(evaluator, state, [choice] + human[k + 1:], weights)) is not None
-    ]
+    others = [found for other in alternatives if (found := _continue(evaluator, state, other, weights)) is not None]
     if not others:
         return None
     return Contrast(mine[0], np.array([o[0] for o in others]), mine[1], np.array([o[1] for o in others]), where)

@@ -5,9 +5,13 @@ score, and each window's local alternatives, with the model's poses
 (:mod:`~pianofinger.learning.contrasts`); then find the cost weights that make
 the human choices most probable (:mod:`~pianofinger.learning.objective`).  The
 poses are found with the pose weights, which the fit leaves alone, so the
-features do not move with the learned weights and one pass is exact.  A
-held-out part of the scores (whole pieces) measures the fit.  The PIG test
-pieces 001-030 are never read.
+features do not move with the learned weights and one pass is exact.
+Optionally (``search_pieces``) some training scores are then fingered by the
+search with those weights, every run of notes where it disagrees with the
+human becomes one more contrast (the human run against the searched one), and
+the weights are fitted again: the search's own mistakes, which local
+alternatives cannot show.  A held-out part of the scores (whole pieces)
+measures the fit.  The PIG test pieces 001-030 are never read.
 """
 
 from __future__ import annotations
@@ -23,8 +27,8 @@ from pathlib import Path
 import numpy as np
 
 from pianofinger.errors import PianofingerError, ScoreError, located
-from pianofinger.evaluator.params import DEFAULT_PARAMS, ModelParams
-from pianofinger.learning.contrasts import FEATURE_NAMES, LEARNED_TERMS, Contrast, hand_contrasts
+from pianofinger.evaluator.params import HAND_SET_PARAMS, ModelParams
+from pianofinger.learning.contrasts import FEATURE_NAMES, LEARNED_TERMS, Contrast, hand_contrasts, run_contrasts
 from pianofinger.learning.objective import Stacked, choice_loss, fit_theta, human_cheapest
 from pianofinger.score import FORMAT_BY_SUFFIX
 from pianofinger.touches import Hand
@@ -46,7 +50,8 @@ class FitResult:
     ``before`` and ``after`` hold the mean choice loss and the share of windows in
     which the human fingering is the cheapest, on the training and the held-out
     windows, with the starting and the learned weights; ``weights`` the learned
-    values by feature name.
+    values by feature name; ``search_contrasts`` how many of the training
+    contrasts are runs where the search disagreed with the human.
     """
 
     params: ModelParams
@@ -58,6 +63,7 @@ class FitResult:
     after: dict
     weights: dict
     seconds: float = 0.0
+    search_contrasts: int = 0
 
 
 def training_files(paths) -> tuple[list[Path], int]:
@@ -132,12 +138,32 @@ def file_contrasts(path: Path, hand_size, params: ModelParams, windows: int) -> 
     return found
 
 
-def collect(files, hand_size, params, windows, jobs=None, progress=None) -> dict[Path, list[Contrast]]:
-    """Contrasts of every file, in worker processes; ``progress(done, total)`` after each.
-    A file that cannot be read is skipped with a warning (it gives no contrasts)."""
+def searched_contrasts(path: Path, hand_size, search_params: ModelParams, params: ModelParams) -> list[Contrast]:
+    """Finger one score with the search (its written fingers ignored) under ``search_params``
+    and contrast every run where the search and the human disagree (features under ``params``)."""
+    from pianofinger import load_piece
+    from pianofinger.hand import hand_model
+    from pianofinger.search import find_fingering
+
+    piece = load_piece(path)
+    model = hand_model(hand_size)
+    found = find_fingering(piece, model=model, params=search_params, respect_printed=False)
+    contrasts = []
+    for hand in Hand:
+        touches = piece.touches(hand)
+        if any(t.finger is not None for t in touches):
+            contrasts += run_contrasts(touches, hand, model, params, found.hand(hand).fingers,
+                                       name=f"{path.name} {hand.value}")
+    return contrasts
+
+
+def collect(function, files, *args, jobs=None, progress=None) -> dict[Path, list[Contrast]]:
+    """``function(file, *args)`` (a list of contrasts) for every file, in worker processes;
+    ``progress(done, total)`` after each.  A file that fails with a user error (unreadable,
+    unplayable) is skipped with a warning and gives no contrasts."""
     found: dict[Path, list[Contrast]] = {}
     with ProcessPoolExecutor(max_workers=jobs, initializer=_quiet_worker) as pool:
-        futures = {pool.submit(file_contrasts, f, hand_size, params, windows): f for f in files}
+        futures = {pool.submit(function, f, *args): f for f in files}
         for done, future in enumerate(as_completed(futures), start=1):
             try:
                 found[futures[future]] = future.result()
@@ -150,7 +176,7 @@ def collect(files, hand_size, params, windows, jobs=None, progress=None) -> dict
 
 
 def fit_params(paths, *, hand_size="M", params: ModelParams | None = None, windows: int = 20,
-               validation: float = 0.2, spread: float = 1.0, jobs: int | None = None,
+               search_pieces: int = 0, validation: float = 0.2, spread: float = 1.0, jobs: int | None = None,
                progress=None) -> FitResult:
     """Learn cost weights from the fingered scores under ``paths`` (see the module docstring).
 
@@ -160,15 +186,20 @@ def fit_params(paths, *, hand_size="M", params: ModelParams | None = None, windo
         Files or folders; PIG pieces 001-030 are left out.
     params : ModelParams, optional
         Starting parameters, the centre of the prior, and the pose weights; default
-        the shipped ones.
+        the hand-set ones (so the default fit on PIG 031-150 remakes the shipped file).
     windows : int
         Windows per hand of each file.
+    search_pieces : int
+        After the first fit, finger this many training scores (spread evenly) with
+        the search and the first fit's weights, add a contrast for every run where
+        the search and the human disagree, and fit again.
     validation : float
         Share of pieces held out.
     spread : float
         Prior width in log units (see :func:`~pianofinger.learning.objective.fit_theta`).
     progress : callable, optional
-        ``progress(done, total)`` as the scores' contrasts are collected.
+        ``progress(stage, done, total)`` as the scores are worked through; stage is
+        ``"windows"`` or ``"search"``.
 
     Raises
     ------
@@ -176,24 +207,47 @@ def fit_params(paths, *, hand_size="M", params: ModelParams | None = None, windo
         If no file gives a usable window.
     """
     began = time.perf_counter()
-    start = params or DEFAULT_PARAMS
+    start = params or HAND_SET_PARAMS
     files, _ = training_files(paths)
     train, held = split_validation(files, validation)
     theta0 = np.maximum(theta_of(start), _FLOOR)
     start = params_with(start, theta0)
-    found = collect(train + held, hand_size, start, windows, jobs, progress)
-    train_set = _stacked([c for f in train for c in found[f]])
+    report = (lambda stage: (lambda done, total: progress(stage, done, total))) if progress else (lambda stage: None)
+    found = collect(file_contrasts, train + held, hand_size, start, windows, jobs=jobs, progress=report("windows"))
+    local = [c for f in train for c in found[f]]
+    train_set = _stacked(local)
     held_set = _stacked([c for f in held for c in found[f]])
     if train_set is None:
         raise ScoreError(located(Path(paths[0]), "gave no usable windows (are the fingers written?)"))
     theta, _ = fit_theta(train_set, theta0, spread)
+    runs: list[Contrast] = []
+    if search_pieces > 0:
+        first = params_with(start, theta, _mean_cost(train_set, theta) / _mean_cost(train_set, theta0))
+        searched = collect(searched_contrasts, _spread_pieces(train, search_pieces), hand_size, first, start,
+                           jobs=jobs, progress=report("search"))
+        runs = [c for found_runs in searched.values() for c in found_runs]
+        if runs:
+            train_set = Stacked.of(local + runs)
+            theta, _ = fit_theta(train_set, theta0, spread)
     ratio = _mean_cost(train_set, theta) / _mean_cost(train_set, theta0)
     return FitResult(
         params_with(start, theta, ratio), train, held, len(train_set.human),
         0 if held_set is None else len(held_set.human),
         _measure(train_set, held_set, theta0), _measure(train_set, held_set, theta),
-        dict(zip(FEATURE_NAMES, map(float, theta))), time.perf_counter() - began,
+        dict(zip(FEATURE_NAMES, map(float, theta))), time.perf_counter() - began, len(runs),
     )
+
+
+def _spread_pieces(files: list[Path], count: int) -> list[Path]:
+    """The first file of ``count`` pieces spread evenly over ``files``."""
+    firsts, seen = [], set()
+    for f in files:
+        if _piece_key(f) not in seen:
+            seen.add(_piece_key(f))
+            firsts.append(f)
+    if count >= len(firsts):
+        return firsts
+    return [firsts[i] for i in np.linspace(0, len(firsts) - 1, count).round().astype(int)]
 
 
 def _quiet_worker() -> None:

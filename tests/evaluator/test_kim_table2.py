@@ -11,6 +11,9 @@ Right hand, legato (liaison 1.0), four double notes of 0.2 s each at intensity 0
   (13)(24)(13)(24) 2001, (24)(35)(14)(23) 2572.
 
 Our cost units differ from Kim's; what must agree is that his result costs least.
+Kim's cost is the integral of the minimised G, so these tests use the hand-set
+parameters (cost weights = pose weights); the shipped cost weights, learned from
+human fingerings, rank the excerpts otherwise (the last test).
 Run with ``-s`` to see the table.
 """
 
@@ -21,7 +24,7 @@ import math
 
 import pytest
 
-from pianofinger.evaluator import evaluate_fingering, fingers_from_groups
+from pianofinger.evaluator import DEFAULT_PARAMS, HAND_SET_PARAMS, evaluate_fingering, fingers_from_groups
 from pianofinger.touches import Hand, Touch, check_touches
 
 STEP = 0.2
@@ -55,9 +58,9 @@ def groups(fingering: str) -> list[tuple[int, ...]]:
 
 
 @functools.cache
-def evaluate(piece: str, fingering: str):
+def evaluate(piece: str, fingering: str, params=HAND_SET_PARAMS):
     t = touches(piece)
-    return evaluate_fingering(t, fingers_from_groups(t, groups(fingering)))
+    return evaluate_fingering(t, fingers_from_groups(t, groups(fingering)), params=params)
 
 
 def table(piece: str, extra=()) -> str:
@@ -103,3 +106,16 @@ def test_piece_a_ranking_follows_kim():
     # among Kim's finite costs; his infinite (13)(14)(13)(14) was a limit of his program (footnote 4)
     costs = [evaluate("A", f).cost for f in WRITTEN["A"][:3]]
     assert costs == sorted(costs), table("A")
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="the shipped, learned cost weights put Kim's second choice first in both excerpts: "
+    "A (14)(25)(13)(24), B (13)(24)(15)(24) (docs/learning.md)",
+)
+@pytest.mark.parametrize("piece", ["A", "B"])
+def test_the_papers_result_costs_least_with_the_learned_weights(piece):
+    best = evaluate(piece, RESULT[piece], DEFAULT_PARAMS)
+    others = [evaluate(piece, f, DEFAULT_PARAMS) for f in WRITTEN[piece] if f != RESULT[piece]]
+    assert all(best.cost < other.cost for other in others)
+

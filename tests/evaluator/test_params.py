@@ -10,9 +10,16 @@ from hypothesis import strategies as st
 
 from pianofinger.errors import ParameterError
 from pianofinger.evaluator.costs import COST_TERMS
-from pianofinger.evaluator.params import DEFAULT_PARAMS, ModelParams, load_params, params_to_toml
+from pianofinger.evaluator.params import (
+    DEFAULT_PARAMS,
+    HAND_SET_PARAMS,
+    LEARNED_PARAMS_FILE,
+    ModelParams,
+    load_params,
+    params_to_toml,
+)
 
-FIELDS = [f.name for f in dataclasses.fields(ModelParams) if f.name != "weights"]
+FIELDS = [f.name for f in dataclasses.fields(ModelParams) if f.name not in ("weights", "cost_weights")]
 
 
 def assert_same(a: ModelParams, b: ModelParams):
@@ -21,6 +28,7 @@ def assert_same(a: ModelParams, b: ModelParams):
         assert type(getattr(a, name)) is type(getattr(b, name)), name
     for name in COST_TERMS:
         assert a.weight(name) == b.weight(name), name
+        assert a.cost_weight(name) == b.cost_weight(name), name
 
 
 def write(tmp_path, text: str, name="params.toml"):
@@ -37,8 +45,23 @@ def test_an_empty_file_gives_the_defaults(tmp_path):
     assert_same(load_params(write(tmp_path, "")), DEFAULT_PARAMS)
 
 
+def test_a_file_changes_only_what_it_names(tmp_path):
+    loaded = load_params(write(tmp_path, "tip_speed = 0.5\n[cost_weights]\npath = 2.0\n"))
+    assert loaded.tip_speed == 0.5 and loaded.cost_weight("path") == 2.0
+    assert loaded.cost_weight("posture") == DEFAULT_PARAMS.cost_weight("posture")
+    assert loaded.weak_finger_penalty == DEFAULT_PARAMS.weak_finger_penalty
+    assert load_params(write(tmp_path, "tip_speed = 0.5\n"), base=HAND_SET_PARAMS).cost_weights == {}
+
+
+def test_the_shipped_parameters_are_the_learned_file_over_the_hand_set_ones():
+    assert DEFAULT_PARAMS == load_params(LEARNED_PARAMS_FILE, base=HAND_SET_PARAMS)
+    assert DEFAULT_PARAMS.cost_weights and HAND_SET_PARAMS.cost_weights == {}
+    # the fit leaves the pose model alone
+    assert all(DEFAULT_PARAMS.weight(name) == HAND_SET_PARAMS.weight(name) for name in COST_TERMS)
+
+
 def test_weights_default_to_the_table():
-    assert all(DEFAULT_PARAMS.weight(name) == term.default_weight for name, term in COST_TERMS.items())
+    assert all(HAND_SET_PARAMS.weight(name) == term.default_weight for name, term in COST_TERMS.items())
     assert ModelParams(weights={"reach": 5.0}).weight("reach") == 5.0
 
 

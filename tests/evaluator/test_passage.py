@@ -8,7 +8,15 @@ import numpy as np
 import pytest
 
 from pianofinger import keyboard as kb
-from pianofinger.evaluator import COST_TERMS, ModelParams, PassageEvaluator, evaluate_fingering, fingers_from_groups
+from pianofinger.evaluator import (
+    COST_TERMS,
+    DEFAULT_PARAMS,
+    HAND_SET_PARAMS,
+    ModelParams,
+    PassageEvaluator,
+    evaluate_fingering,
+    fingers_from_groups,
+)
 from pianofinger.hand import flat_span, hand_model
 from pianofinger.touches import Hand, Touch, check_touches
 
@@ -184,15 +192,24 @@ def test_evaluation_does_not_depend_on_what_ran_before():
 
 def test_textbook_c_major_fingering_is_cheapest():
     touches = line(C_MAJOR)
-    costs = {f: evaluate_fingering(touches, fingers(f)).cost for f in ("12312345", "12341234", "11111111")}
+    costs = {f: evaluate_fingering(touches, fingers(f), params=HAND_SET_PARAMS).cost
+             for f in ("12312345", "12341234", "11111111")}
     assert costs["12312345"] < costs["12341234"], costs
     assert costs["12312345"] < costs["11111111"], costs
+
+
+@pytest.mark.xfail(strict=True, reason="the shipped, learned cost weights prefer 1234 1234 for one octave of "
+                   "C major (2.56 against 3.12); docs/learning.md")
+def test_textbook_c_major_fingering_is_cheapest_with_the_learned_weights():
+    touches = line(C_MAJOR)
+    costs = {f: evaluate_fingering(touches, fingers(f)).cost for f in ("12312345", "12341234")}
+    assert costs["12312345"] < costs["12341234"], costs
 
 
 def test_incremental_extension_equals_the_whole_evaluation():
     touches = line([60, 62, 64, 65, 67])
     fs = [1, 2, 3, 1, 2]
-    evaluator = PassageEvaluator(touches, Hand.RIGHT, hand_model("M"), ModelParams())
+    evaluator = PassageEvaluator(touches, Hand.RIGHT, hand_model("M"), DEFAULT_PARAMS)
     state = evaluator.start()
     total = 0.0
     for f in fs:

@@ -11,7 +11,7 @@ from pianofinger import load_piece
 from pianofinger.evaluator.params import DEFAULT_PARAMS, ModelParams
 from pianofinger.evaluator.passage import PassageEvaluator
 from pianofinger.hand import hand_model
-from pianofinger.learning.contrasts import FEATURE_NAMES, Contrast, hand_contrasts, step_features
+from pianofinger.learning.contrasts import FEATURE_NAMES, Contrast, hand_contrasts, run_contrasts, step_features
 from pianofinger.learning.fit import params_with, split_validation, theta_of, training_files
 from pianofinger.learning.objective import Stacked, choice_loss, fit_theta, human_cheapest
 from pianofinger.timeline import group_members
@@ -55,6 +55,19 @@ def test_contrasts_of_a_fingered_scale(scales):
         assert np.all(np.isfinite(contrast.others))
         # the same touches are played either way, so the fingers' total time on keys is close
         assert contrast.others[:, -5:].sum(axis=1) == pytest.approx(contrast.human[-5:].sum(), rel=0.3)
+
+
+def test_a_contrast_for_every_run_where_the_search_disagrees(scales):
+    touches = scales.touches(Hand.RIGHT)
+    human = [t.finger for t in touches]
+    searched = list(human)
+    # two runs of disagreement: notes 3-4 (F G as 2 3 instead of 1 2) and note 10 (B as 4)
+    searched[3], searched[4] = 2, 3
+    searched[10] = 4 if human[10] != 4 else 3
+    contrasts = run_contrasts(touches, Hand.RIGHT, hand_model("M"), DEFAULT_PARAMS, searched)
+    assert [c.where for c in contrasts] == [" groups 4-5", " groups 11-11"]
+    assert all(len(c.others) == 1 for c in contrasts)
+    assert not run_contrasts(touches, Hand.RIGHT, hand_model("M"), DEFAULT_PARAMS, human)
 
 
 def _random_stacked(seed: int, contrasts: int = 40, alternatives: int = 4, features: int = 5) -> Stacked:
