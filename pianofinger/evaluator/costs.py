@@ -63,12 +63,6 @@ COST_TERMS: dict[str, CostTerm] = {
     "hand_motion": CostTerm(
         11, 100.0, "m^2/s", "integral of the squared wrist speed (rotations at a 5 cm lever) between instants (ours)"
     ),
-    "thumb_pass": CostTerm(
-        12, 0.0, "count", "landings of the thumb under a held finger or of a finger over the held thumb (ours; learned)"
-    ),
-    "finger_pass": CostTerm(
-        13, 0.0, "count", "landings of a finger 2-5 over or under another held finger 2-5 (ours; learned)"
-    ),
 }
 
 #: Terms the pose kernel computes (the rest come from the touch plans and the path of the wrist).

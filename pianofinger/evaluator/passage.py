@@ -168,12 +168,9 @@ class PassageEvaluator:
         held = [p for p in plans if p is not None and p.state_at(group[0].start) in TOUCH_STATES]
         previous_plans = list(plans)
         legato_lost = 0.0
-        passes = np.zeros(2)  # thumb passes, finger passes
         try:
             for touch, finger in zip(group, fingers):
-                crossed = _crossed(finger, touch.pitch, held, self.mirrored)
-                passes += [sum(1 in (finger, f) for f in crossed), sum(1 not in (finger, f) for f in crossed)]
-                crossing = finger != 1 and bool(crossed)
+                crossing = _crosses(finger, touch.pitch, held, self.mirrored)
                 plan, changed = plan_touch(
                     touch, finger, plans[finger - 1], earliest, crossing, self.params, self.mirrored
                 )
@@ -190,7 +187,6 @@ class PassageEvaluator:
             return Step(new_state, 0.0, zero, plans=tuple(p for p in plans if p), raw=zero, touch_time=np.zeros(5))
         extra = np.zeros_like(self.solver.weights)
         extra[COST_TERMS["legato_break"].index] = legato_lost
-        extra[COST_TERMS["thumb_pass"].index], extra[COST_TERMS["finger_pass"].index] = passes
         window = [p for p in previous_plans if p is not None] + [plans[f - 1] for f in fingers]
         samples = self._stretch_samples(k, previous_plans)
         return self._integrate(state, new_state, window, samples, group, extra)
@@ -265,19 +261,19 @@ def _infeasible(reason: str) -> Step:
     return Step(None, float("inf"), np.zeros(0), reason)
 
 
-def _crossed(finger: int, pitch: int, held: list[TouchPlan], mirrored: bool) -> list[int]:
-    """The held fingers that ``finger`` landing on ``pitch`` passes over or under.
+def _crosses(finger: int, pitch: int, held: list[TouchPlan], mirrored: bool) -> bool:
+    """Whether ``finger`` landing on ``pitch`` passes over a finger that is holding a key.
 
     In the right hand finger order follows pitch; in the left it is reversed.
-    The thumb passes under the others (its arc is never raised); a finger
-    2-5 passes over the thumb or over another finger.
+    A thumb passes under the others, so its arc is never raised.
     """
-    crossed = []
+    if finger == 1:
+        return False
     for plan in held:
         if plan.finger == finger or plan.pitch == pitch:
             continue
         lower_finger = plan.finger < finger
         lower_pitch = plan.pitch > pitch if mirrored else plan.pitch < pitch
         if lower_finger != lower_pitch:
-            crossed.append(plan.finger)
-    return crossed
+            return True
+    return False

@@ -72,11 +72,9 @@ def test_table_is_consistent():
     assert [term.index for term in COST_TERMS.values()] == list(range(len(COST_TERMS)))
     assert TERM_NAMES == tuple(COST_TERMS)
     assert default_weights().tolist() == [term.default_weight for term in COST_TERMS.values()]
-    # the event counts are not part of the hand-set model (weight 0); every other term is
-    events = {"thumb_pass", "finger_pass"}
-    assert all((term.default_weight == 0) == (name in events) for name, term in COST_TERMS.items())
+    assert all(term.default_weight > 0 for term in COST_TERMS.values())
     assert N_POSE_TERMS <= len(COST_TERMS)
-    assert set(TERM_NAMES[N_POSE_TERMS:]) == {"legato_break", "hand_motion"} | events
+    assert set(TERM_NAMES[N_POSE_TERMS:]) == {"legato_break", "hand_motion"}
 
 
 def test_kernel_equals_numpy_reference_on_random_postures():

@@ -313,18 +313,3 @@ def test_cost_is_invariant_under_octave_transposition_and_mirroring():
         costs = [e.cost for e in symmetric_costs(right, fs)]
         spreads[fs] = round(max(costs) / min(costs) - 1.0, 4)
     assert max(spreads.values()) < 0.01, spreads
-
-
-@pytest.mark.parametrize(("hand", "fingering", "thumb_passes"), [
-    (Hand.RIGHT, "12312345", 1), (Hand.RIGHT, "13131313", 3), (Hand.RIGHT, "11111111", 0),
-    (Hand.LEFT, "54321321", 1), (Hand.LEFT, "31313131", 3),
-])
-def test_thumb_passes_are_counted_once_per_landing(hand, fingering, thumb_passes):
-    shift = 0 if hand is Hand.RIGHT else -12
-    touches = check_touches([Touch(0, p + shift, i * 0.25, (i + 1) * 0.25, 0.6, 1.0, hand)
-                             for i, p in enumerate(C_MAJOR)])
-    terms = evaluate_fingering(touches, fingers(fingering), params=HAND_SET_PARAMS).terms
-    assert terms["thumb_pass"] == 0.0 and terms["finger_pass"] == 0.0  # weight 0 in the hand-set model
-    weighted = ModelParams(cost_weights={"thumb_pass": 1.0, "finger_pass": 1.0})
-    counted = evaluate_fingering(touches, fingers(fingering), params=weighted).terms
-    assert counted["thumb_pass"] == thumb_passes and counted["finger_pass"] == 0
