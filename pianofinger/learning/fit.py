@@ -212,7 +212,10 @@ def fit_params(paths, *, hand_size="M", params: ModelParams | None = None, windo
     train, held = split_validation(files, validation)
     theta0 = np.maximum(theta_of(start), _FLOOR)
     start = params_with(start, theta0)
-    report = (lambda stage: (lambda done, total: progress(stage, done, total))) if progress else (lambda stage: None)
+
+    def report(stage):
+        return None if progress is None else (lambda done, total: progress(stage, done, total))
+
     found = collect(file_contrasts, train + held, hand_size, start, windows, jobs=jobs, progress=report("windows"))
     local = [c for f in train for c in found[f]]
     train_set = _stacked(local)
