@@ -78,7 +78,9 @@ def hand_contrasts(touches, hand: Hand, model: HandModel, params: ModelParams, *
                    context: int = 3, window: int = 2, name: str = "") -> list[Contrast]:
     """Contrasts at up to ``count`` windows of one hand's fingered touches (see the module
     docstring); windows where the human fingering is infeasible in the model are skipped."""
-    groups = group_members(tuple(touches))
+    touches = tuple(touches)
+    problem = FingeringProblem(touches, hand, model, params, respect_printed=False)  # the search's choices
+    groups = problem.groups
     cache: dict = {}
     contrasts = []
     for k in window_positions(groups, count, window):
@@ -86,9 +88,7 @@ def hand_contrasts(touches, hand: Hand, model: HandModel, params: ModelParams, *
         if placed is None:
             continue
         evaluator, state, human, at = placed
-        window_touches = [t for g in evaluator.groups for t in g]
-        problem = FingeringProblem(window_touches, hand, model, params, respect_printed=False, evaluator=evaluator)
-        others = [[choice] + human[at + 1:] for choice in problem.choices(at) if choice != human[at]]
+        others = [[choice] + human[at + 1:] for choice in problem.choices(k) if choice != human[at]]
         contrast = _contrast(evaluator, state, human[at:], others, f"{name} group {k + 1}")
         if contrast is not None:
             contrasts.append(contrast)
