@@ -225,16 +225,15 @@ def fit_params(paths, *, hand_size="M", params: ModelParams | None = None, windo
     theta, _ = fit_theta(train_set, theta0, spread)
     runs: list[Contrast] = []
     if search_pieces > 0:
-        first = params_with(start, theta, _mean_cost(train_set, theta) / _mean_cost(train_set, theta0))
+        first = _learned(start, theta, theta0, train_set)
         searched = collect(searched_contrasts, _spread_pieces(train, search_pieces), hand_size, first, start,
                            jobs=jobs, progress=report("search"))
         runs = [c for found_runs in searched.values() for c in found_runs]
         if runs:
             train_set = Stacked.of(local + runs)
             theta, _ = fit_theta(train_set, theta0, spread)
-    ratio = _mean_cost(train_set, theta) / _mean_cost(train_set, theta0)
     return FitResult(
-        params_with(start, theta, ratio), train, held, len(train_set.human),
+        _learned(start, theta, theta0, train_set), train, held, len(train_set.human),
         0 if held_set is None else len(held_set.human),
         _measure(train_set, held_set, theta0), _measure(train_set, held_set, theta),
         dict(zip(FEATURE_NAMES, map(float, theta))), time.perf_counter() - began, len(runs),
@@ -267,6 +266,12 @@ def _measure(train: Stacked, held: Stacked | None, theta) -> dict:
     if held is not None:
         out.update(validation_loss=choice_loss(held, theta)[0], validation_cheapest=human_cheapest(held, theta))
     return out
+
+
+def _learned(start: ModelParams, theta, theta0, stacked: Stacked) -> ModelParams:
+    """``start`` with weights ``theta``, the heuristic's cost per touch scaled by the human
+    fingerings' mean cost under ``theta`` against ``theta0``."""
+    return params_with(start, theta, _mean_cost(stacked, theta) / _mean_cost(stacked, theta0))
 
 
 def _mean_cost(stacked: Stacked, theta) -> float:
