@@ -79,8 +79,7 @@ def find_fingering(
                "respect_printed": respect_printed}
     wanted = [hand for hand in Hand if hand in hands]
     parallel = jobs >= 2 and len(wanted) == 2 and all(len(piece.touches(h)) >= PARALLEL_MIN_TOUCHES for h in wanted)
-    results = {hand: HandFingering(hand, piece.touches(hand), (None,) * len(piece.touches(hand)),
-                                   (0.0,) * len(piece.touches(hand)), 0.0) for hand in Hand if hand not in hands}
+    results = {hand: _unfingered(hand, piece.touches(hand)) for hand in Hand if hand not in hands}
     if parallel:
         results.update(_both_hands_at_once(piece, model, params, options, progress))
     else:
@@ -91,6 +90,11 @@ def find_fingering(
         for message in results[hand].warnings:
             log.warning(f"{piece.path}, {hand.value} hand, {message}")
     return Fingering(piece, results[Hand.RIGHT], results[Hand.LEFT])
+
+
+def _unfingered(hand: Hand, touches) -> HandFingering:
+    """A hand the caller did not ask for: no fingers, no cost."""
+    return HandFingering(hand, touches, (None,) * len(touches), (0.0,) * len(touches), 0.0)
 
 
 def _both_hands_at_once(piece, model, params, options, progress) -> dict:
