@@ -24,6 +24,7 @@ import numpy as np
 from pianofinger.benchmark import TEST_PIECES, annotator_files, estimate_file, fingering_folder
 from pianofinger.metrics import read_fingers
 from pianofinger.score.pig import read_pig
+from pianofinger.timeline import group_members
 from pianofinger.touches import Hand
 
 BLACK = {1, 3, 6, 8, 10}
@@ -36,15 +37,11 @@ def note_contexts(path: Path) -> tuple[list[bool], list[int | None]]:
     piece = read_pig(path)
     chord, interval = {}, {}
     for hand in Hand:
-        touches = piece.touches(hand)
-        groups: dict[int, list] = {}
-        for touch in touches:
-            groups.setdefault(touch.group, []).append(touch)
-        order = sorted(groups)
-        for k, g in enumerate(order):
-            for touch in groups[g]:
-                chord[touch.source.note] = len(groups[g]) > 1
-                previous = groups[order[k - 1]] if k else None
+        groups = group_members(piece.touches(hand))
+        for k, group in enumerate(groups):
+            for touch in group:
+                chord[touch.source.note] = len(group) > 1
+                previous = groups[k - 1] if k else None
                 interval[touch.source.note] = min(abs(touch.pitch - p.pitch) for p in previous) if previous else None
     ids = [line.split()[0] for line in path.read_text(encoding="utf-8-sig").splitlines()
            if line.strip() and not line.startswith("//")]
