@@ -10,7 +10,11 @@ weak-finger penalties, tip clearance, key clearance, anchor, anchor_rate).
 
 When ``anchor_rate`` (1/s) is positive, G also counts the hand-motion term
 for moving the wrist from the pose ``anchor`` of the previous frame, which
-keeps the animated wrist continuous when the set of touching fingers changes.
+keeps the animated wrist continuous when the set of touching fingers changes,
+and for turning the joints of the fingers on their keys away from their
+previous posture ``q_start``, which keeps a held finger on its IK branch (near
+the posture where the two branches of its MCP/PIP pair meet, a small wrist
+motion could otherwise swap flexion between them).
 
 """
 
@@ -90,12 +94,25 @@ def pose_terms(z, args):
 def pose_objective(reduced, args):
     """G for the free variables ``reduced`` (the function Powell minimises)."""
     z = expand(reduced, args[0], args[1])
-    terms, _, _, _ = pose_terms(z, args)
+    terms, postures, _, _ = pose_terms(z, args)
     weights = args[13]
     cost = np.dot(weights[:N_POSE_TERMS], terms)
     if args[19] > 0.0:
-        cost += weights[HAND_MOTION] * args[19] * wrist_displacement(z[:6], args[18])
+        moved = wrist_displacement(z[:6], args[18]) + held_joint_displacement(postures, args[11], args[9])
+        cost += weights[HAND_MOTION] * args[19] * moved
     return cost
+
+
+@numba.njit(cache=True)
+def held_joint_displacement(postures, previous, hard):
+    """Squared displacement (m^2) of the ``hard`` digits' joints from their ``previous``
+    postures (5, 3), each rotation counted at a lever of WRIST_LEVER metres."""
+    total = 0.0
+    for d in range(5):
+        if hard[d]:
+            for k in range(3):
+                total += (WRIST_LEVER * (postures[d, k] - previous[d, k])) ** 2
+    return total
 
 
 @numba.njit(cache=True)

@@ -182,32 +182,15 @@ def held_steps(m) -> np.ndarray:
     return out
 
 
-#: Why the joint-step tests fail: measured on the scale passage.
-HELD_FINGER_JUMP = (
-    "model limitation: a finger holding its key follows the wrist, and near the posture where the two IK "
-    "branches of its MCP/PIP pair meet a small wrist motion swaps flexion between them: 17.1 deg in one frame "
-    "(scale, t = 1.73 s, ring on B4 while the little finger flies to C5: MCP 47 -> 33 deg, PIP 28 -> 45 deg, "
-    "the wrist moving at most 10 mm and 5.7 deg a frame)"
-)
-
-
 def wrist_shifts(m) -> np.ndarray:
     return np.linalg.norm(np.diff(m.wrist[:, :3], axis=0), axis=1)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason=HELD_FINGER_JUMP + "; every other joint, flying fingers landing included, moves at most 13.4 deg",
-)
 def test_no_joint_moves_more_than_15_degrees_per_frame():
     worst, text = worst_steps(angle_steps)
     assert worst <= MAX_JOINT_STEP, f"largest step {np.degrees(worst):.1f} deg (values in rad):\n{text}"
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason=HELD_FINGER_JUMP + "; a held finger moves 10.9 deg at most elsewhere (chords)",
-)
 def test_a_finger_holding_its_key_moves_at_most_15_degrees_per_frame():
     worst, text = worst_steps(held_steps)
     assert worst <= MAX_JOINT_STEP, f"largest step {np.degrees(worst):.1f} deg (values in rad):\n{text}"
