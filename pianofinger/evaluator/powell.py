@@ -2,8 +2,11 @@
 
 The method of Numerical Recipes (Press et al. 1988, Sec. 10.5), which Kim uses
 for the pose: successive line minimisations along a set of directions, the
-set updated with the overall displacement of each sweep.  Line minimisation is
-Brent's bounded method on the part of the line inside the box.  It minimises
+set updated with the overall displacement of each sweep.  Each line
+minimisation brackets a minimum by stepping out from the current point (whose
+cost is known) with a first step twice the last move along that direction, so
+late sweeps, which move little, spend few evaluations; then Brent's method
+inside the bracket, on the part of the line inside the box.  It minimises
 :func:`~pianofinger.evaluator.objective.pose_objective` directly (numba caches
 no function that takes another as an argument, and this one is called
 thousands of times per solve); scipy's ``minimize(method="Powell")`` on the
@@ -18,10 +21,21 @@ import numpy as np
 from pianofinger.evaluator.objective import pose_objective
 
 _GOLDEN = 0.3819660112501051
+#: Growth of successive bracketing steps (the golden ratio).
+_GROWTH = 1.618033988749895
 #: Relative tolerance of each line minimisation (of the step along the direction).
 LINE_XTOL = 1e-2
 #: Absolute tolerance of the step, in units of the direction (whose length is the largest step).
 LINE_ATOL = 2e-3
+#: First bracketing step along a new direction (in units of the direction) and the smallest one.
+FIRST_STEP = 0.3
+MIN_STEP = 0.02
+
+
+@numba.njit(cache=True)
+def _next_step(t):
+    """First bracketing step along a direction after a line minimum at ``t``."""
+    return min(max(2.0 * abs(t), MIN_STEP), FIRST_STEP)
 
 
 @numba.njit(cache=True)
@@ -43,14 +57,51 @@ def _along(x, d, t, lower, upper):
 
 
 @numba.njit(cache=True)
-def _line_minimum(args, x, fx, d, lower, upper, xtol):
-    """Minimise the objective at x + t d for t in the box part of [-1, 1]; returns (t, f(t), evaluations)."""
-    a, b = _feasible_interval(x, d, lower, upper)
-    if b - a < 1e-12:
-        return 0.0, fx, 0
-    w = v = u = t = a + _GOLDEN * (b - a)
-    ft = fw = fv = pose_objective(_along(x, d, t, lower, upper), args)
+def _bracket(args, x, fx, d, lower, upper, step):
+    """A bracket of a minimum along x + t d, t in the box part of [-1, 1], from t = 0 whose
+    cost is ``fx``: a first step of ``step`` one way (or the other, if the cost rises), then
+    steps growing by the golden ratio while the cost keeps falling.
+
+    Returns (a, b, t, f(t), w, f(w), evaluations): the bracket, its best point and the
+    next best.
+    """
+    lo, hi = _feasible_interval(x, d, lower, upper)
+    h = min(step, hi) if hi > 0.0 else -min(step, -lo)
+    if h == 0.0:
+        return lo, hi, 0.0, fx, 0.0, fx, 0
+    fh = pose_objective(_along(x, d, h, lower, upper), args)
     nfev = 1
+    if fh >= fx:
+        g = -h
+        if not lo <= g <= hi:
+            return min(0.0, h), max(0.0, h), 0.0, fx, h, fh, nfev
+        fg = pose_objective(_along(x, d, g, lower, upper), args)
+        nfev += 1
+        if fg >= fx:  # the minimum lies between the two steps
+            return min(g, h), max(g, h), 0.0, fx, (h if fh <= fg else g), min(fh, fg), nfev
+        h, fh = g, fg
+    end = hi if h > 0.0 else lo
+    previous, f_previous, t, ft = 0.0, fx, h, fh
+    while t != end:
+        further = t + _GROWTH * (t - previous)
+        further = min(further, hi) if h > 0.0 else max(further, lo)
+        f_further = pose_objective(_along(x, d, further, lower, upper), args)
+        nfev += 1
+        if f_further >= ft:
+            return min(previous, further), max(previous, further), t, ft, further, f_further, nfev
+        previous, f_previous, t, ft = t, ft, further, f_further
+    return min(previous, t), max(previous, t), t, ft, previous, f_previous, nfev
+
+
+@numba.njit(cache=True)
+def _line_minimum(args, x, fx, d, lower, upper, xtol, step):
+    """Minimise the objective at x + t d for t in the box part of [-1, 1], bracketing from a
+    first step of ``step``; returns (t, f(t), evaluations)."""
+    a, b, t, ft, w, fw, nfev = _bracket(args, x, fx, d, lower, upper, step)
+    if b - a < 1e-12:
+        return 0.0, fx, nfev
+    v, fv = w, fw
+    u = t
     e = 0.0
     step = 0.0
     for _ in range(60):
@@ -127,6 +178,7 @@ def minimize_powell(args, x0, lower, upper, scales, ftol, max_iterations):
     directions = np.zeros((n, n))
     for i in range(n):
         directions[i, i] = scales[i]
+    steps = np.full(n + 1, FIRST_STEP)  # first bracketing step along each direction
     converged = False
     for _ in range(max_iterations):
         f_start = fx
@@ -134,8 +186,9 @@ def minimize_powell(args, x0, lower, upper, scales, ftol, max_iterations):
         biggest_drop = 0.0
         biggest = 0
         for i in range(n):
-            t, f_new, k = _line_minimum(args, x, fx, directions[i], lower, upper, LINE_XTOL)
+            t, f_new, k = _line_minimum(args, x, fx, directions[i], lower, upper, LINE_XTOL, steps[i])
             nfev += k
+            steps[i] = _next_step(t)
             x = _along(x, directions[i], t, lower, upper)
             if fx - f_new > biggest_drop:
                 biggest_drop = fx - f_new
@@ -152,10 +205,12 @@ def minimize_powell(args, x0, lower, upper, scales, ftol, max_iterations):
             test = 2.0 * (f_start - 2.0 * fx + f_extra) * (f_start - fx - biggest_drop) ** 2
             test -= biggest_drop * (f_start - f_extra) ** 2
             if test < 0.0:
-                t, f_new, k = _line_minimum(args, x, fx, moved, lower, upper, LINE_XTOL)
+                t, f_new, k = _line_minimum(args, x, fx, moved, lower, upper, LINE_XTOL, FIRST_STEP)
                 nfev += k
                 x = _along(x, moved, t, lower, upper)
                 fx = f_new
                 directions[biggest] = directions[n - 1]
+                steps[biggest] = steps[n - 1]
                 directions[n - 1] = moved
+                steps[n - 1] = _next_step(t)
     return x, fx, converged, nfev

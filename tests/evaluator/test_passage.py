@@ -84,8 +84,8 @@ def beyond_flat_span(reason):
 @pytest.mark.parametrize(
     ("size", "top", "interval"),
     [
-        pytest.param("M", 77, "eleventh", marks=beyond_flat_span("the M hand (flat span 217.5 mm) plays C4+F5 "
-                                                                "(235 mm) with 1, 5")),
+        # the M hand could reach C4+F5 (235 mm) by hyperextending, but its pose solve does not find that posture
+        ("M", 77, "eleventh"),
         pytest.param("S", 76, "tenth", marks=beyond_flat_span("the S hand (flat span 199.9 mm) plays C4+E5 "
                                                              "(211.5 mm) with 1, 5")),
     ],

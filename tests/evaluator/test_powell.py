@@ -94,7 +94,7 @@ def test_reaches_scipy_powell_cost_on_most_configurations():
     strict=True,
     reason="model limitation: G is multimodal and both methods are local, so from the same start each finds "
     "a lower minimum on some configurations: ours is more than 2 % above scipy's on 4 of 14 (middle on E4 "
-    "+57 %, seventh chord +17 %, 4 on F#4 with 5 flying +11 %, 2 on C4 with 4 on F4 +7 %)",
+    "+26 %, black keys C#4 D#4 +8 %, seventh chord +8 %, index on C4 +8 %), and far below it on 7",
 )
 def test_reaches_scipy_powell_cost_on_every_configuration():
     worse, text = comparison_table()
