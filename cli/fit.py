@@ -21,13 +21,16 @@ from ._common import HandSize, show_progress, user_errors, warnings_to_stderr
               help="Windows per hand of each score.")
 @click.option("--search-pieces", type=click.IntRange(0, 1000), default=0, show_default=True, metavar="N",
               help="Then finger N training scores with the search and learn from where it disagrees with the human.")
+@click.option("--search-rounds", type=click.IntRange(1, 100), default=1, show_default=True, metavar="R",
+              help="Repeat the search of --search-pieces R times with the latest weights, keeping every round's runs.")
 @click.option("--validation", type=click.FloatRange(0.0, 0.5), default=0.2, show_default=True,
               help="Share of the pieces held out to measure the fit.")
 @click.option("--spread", type=click.FloatRange(min=0.01), default=1.0, show_default=True,
               help="Prior width: how far (log units) a weight may move from its start.")
 @click.option("--jobs", "-j", type=click.IntRange(min=1), default=None, help="Worker processes (default: all cores).")
 @click.option("--quiet", "-q", is_flag=True, help="Print neither warnings nor progress.")
-def fit(sources, output, hand_size, params_file, windows, search_pieces, validation, spread, jobs, quiet):
+def fit(sources, output, hand_size, params_file, windows, search_pieces, search_rounds, validation, spread, jobs,
+        quiet):
     """Learn the cost weights from fingered scores (PIG files, fingered MusicXML) in SOURCES.
 
     SOURCES are files or folders. PIG pieces 001-030, the test set, are always left
@@ -59,7 +62,7 @@ def fit(sources, output, hand_size, params_file, windows, search_pieces, validat
         if skipped and not quiet:
             click.echo(f"Left out {skipped} files of the PIG test set (pieces 001-030)", err=True)
         result = fit_params(files, hand_size=hand_size, params=params, windows=windows, search_pieces=search_pieces,
-                            validation=validation, spread=spread, jobs=jobs, progress=progress)
+                            search_rounds=search_rounds, validation=validation, spread=spread, jobs=jobs, progress=progress)
         write_atomic(output, params_to_toml(result.params))
     click.echo(f"{'windows':<18} {'count':>6} {'loss':>7} {'human cheapest':>15}")
     parts = [("training", "train", result.train_contrasts)]

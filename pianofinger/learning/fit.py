@@ -10,7 +10,8 @@ Optionally (``search_pieces``) some training scores are then fingered by the
 search with those weights, every run of notes where it disagrees with the
 human becomes one more contrast (the human run against the searched one), and
 the weights are fitted again: the search's own mistakes, which local
-alternatives cannot show.  A held-out part of the scores (whole pieces)
+alternatives cannot show; ``search_rounds`` repeats this with the latest
+weights, keeping every round's runs.  A held-out part of the scores (whole pieces)
 measures the fit.  The PIG test pieces 001-030 are never read.
 """
 
@@ -176,8 +177,8 @@ def collect(function, files, *args, jobs=None, progress=None) -> dict[Path, list
 
 
 def fit_params(paths, *, hand_size="M", params: ModelParams | None = None, windows: int = 20,
-               search_pieces: int = 0, validation: float = 0.2, spread: float = 1.0, jobs: int | None = None,
-               progress=None) -> FitResult:
+               search_pieces: int = 0, search_rounds: int = 1, validation: float = 0.2, spread: float = 1.0,
+               jobs: int | None = None, progress=None) -> FitResult:
     """Learn cost weights from the fingered scores under ``paths`` (see the module docstring).
 
     Parameters
@@ -193,6 +194,10 @@ def fit_params(paths, *, hand_size="M", params: ModelParams | None = None, windo
         After the first fit, finger this many training scores (spread evenly) with
         the search and the first fit's weights, add a contrast for every run where
         the search and the human disagree, and fit again.
+    search_rounds : int
+        How many times to do that, each time with the latest weights, keeping the
+        runs of every round (a cutting-plane scheme: the weights must make the
+        human fingering beat every searched run found so far).
     validation : float
         Share of pieces held out.
     spread : float
@@ -224,11 +229,12 @@ def fit_params(paths, *, hand_size="M", params: ModelParams | None = None, windo
         raise ScoreError(located(Path(paths[0]), "gave no usable windows (are the fingers written?)"))
     theta, _ = fit_theta(train_set, theta0, spread)
     runs: list[Contrast] = []
-    if search_pieces > 0:
-        first = _learned(start, theta, theta0, train_set)
-        searched = collect(searched_contrasts, _spread_pieces(train, search_pieces), hand_size, first, start,
-                           jobs=jobs, progress=report("search"))
-        runs = [c for found_runs in searched.values() for c in found_runs]
+    searched_pieces = _spread_pieces(train, search_pieces) if search_pieces > 0 else []
+    for _ in range(search_rounds if searched_pieces else 0):
+        current = _learned(start, theta, theta0, train_set)
+        searched = collect(searched_contrasts, searched_pieces, hand_size, current, start, jobs=jobs,
+                           progress=report("search"))
+        runs += [c for found_runs in searched.values() for c in found_runs]
         if runs:
             train_set = Stacked.of(local + runs)
             theta, _ = fit_theta(train_set, theta0, spread)

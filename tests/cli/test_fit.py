@@ -41,13 +41,13 @@ def test_fit_of_a_missing_path(runner, tmp_path):
     assert "no such file or folder" in result.stderr
 
 
-def test_fit_with_a_search_round(runner, fixtures, tmp_path):
+def test_fit_with_search_rounds(runner, fixtures, tmp_path):
     scores = tmp_path / "scores"
     scores.mkdir()
     shutil.copy(fixtures / "fingered_scales.txt", scores / "031-1_fingering.txt")
     out = tmp_path / "learned.toml"
     result = runner.invoke(main, ["fit", str(scores), "-o", str(out), "--windows", "3", "--search-pieces", "1",
-                                  "--validation", "0", "--jobs", "1"])
+                                  "--search-rounds", "2", "--validation", "0", "--jobs", "1"])
     assert result.exit_code == 0, result.output + result.stderr
     assert "runs where the search disagreed" in result.stdout
     load_params(out)

@@ -125,3 +125,15 @@ def test_validation_split_keeps_a_piece_together(tmp_path):
     assert len(held) == 12 and len(train) == 48
     assert {f.name[:3] for f in train}.isdisjoint({f.name[:3] for f in held})
     assert split_validation(files, 0.0) == (files, [])
+
+
+def test_search_rounds_keep_the_runs_of_every_round(fixtures, tmp_path):
+    from pianofinger.learning.fit import fit_params
+
+    source = tmp_path / "031-1_fingering.txt"
+    source.write_text((fixtures / "fingered_scales.txt").read_text())
+    options = dict(windows=3, search_pieces=1, validation=0.0, jobs=1)
+    one = fit_params([tmp_path], search_rounds=1, **options)
+    two = fit_params([tmp_path], search_rounds=2, **options)
+    assert one.search_contrasts > 0  # the search does not play the textbook scale
+    assert two.search_contrasts >= one.search_contrasts
