@@ -27,8 +27,10 @@ from pianofinger.evaluator.costs import COST_TERMS, N_POSE_TERMS
 from pianofinger.evaluator.objective import wrist_displacement
 from pianofinger.evaluator.params import ModelParams
 from pianofinger.evaluator.pose import PoseSolution, PoseSolver
+from pianofinger.evaluator.spans import flat_pair_spans, overspread_pair
 from pianofinger.evaluator.states import IDLE, PUSH, SOUND, TOUCH_STATES, InfeasibleTouch, TouchPlan, plan_touch
 from pianofinger.hand import HandModel
+from pianofinger.keyboard import key_center_x
 from pianofinger.timeline import group_members
 from pianofinger.touches import Hand, Touch, pitch_name
 
@@ -134,6 +136,8 @@ class PassageEvaluator:
         self.mirrored = hand is Hand.LEFT
         self.params = params
         self.solver = PoseSolver(model, params)
+        #: flat span (m) of every pair of digits, the widest chord they may play
+        self.spans = flat_pair_spans(model)
         self.groups: list[tuple[Touch, ...]] = group_members(touches)
         self.onsets = [group[0].start for group in self.groups]
         self.cache: dict[tuple, PoseSolution] = {} if cache is None else cache
@@ -163,6 +167,9 @@ class PassageEvaluator:
             raise ValueError(f"Expected {len(group)} fingers for group {k}, got {len(fingers)}")
         if len(set(fingers)) != len(fingers):
             return _infeasible(f"one finger on two simultaneous keys at {_where(group[0])}")
+        pair = overspread_pair([t.pitch for t in group], fingers, self.spans)
+        if pair is not None:
+            return _infeasible(self._overspread(group, fingers, *pair))
         plans = list(state.plans)
         earliest = self.onsets[k - 1] if k > 0 else group[0].start - 1.0
         held = [p for p in plans if p is not None and p.state_at(group[0].start) in TOUCH_STATES]
@@ -250,6 +257,15 @@ class PassageEvaluator:
         short = solution.residual * 1000
         what = "key out of reach" if len(digits) == 1 else f"span too wide for fingers {digits}"
         return f"{what} ({short:.1f} mm short) at {_where(group[0])}"
+
+
+    def _overspread(self, group, fingers, a: int, b: int) -> str:
+        low, high = group[a], group[b]
+        apart = abs(key_center_x(high.pitch) - key_center_x(low.pitch)) * 1000
+        flat = self.spans[fingers[a] - 1, fingers[b] - 1] * 1000
+        pair = sorted((fingers[a], fingers[b]))
+        return (f"span too wide for fingers {pair} ({pitch_name(low.pitch)} to {pitch_name(high.pitch)}: "
+                f"{apart:.0f} mm between key centres, flat span {flat:.0f} mm) at {_where(group[0])}")
 
 
 def _where(touch: Touch) -> str:

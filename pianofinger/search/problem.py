@@ -21,39 +21,15 @@ from itertools import combinations
 
 import numpy as np
 
-from pianofinger.evaluator.kinematics import digit_chain
 from pianofinger.evaluator.params import ModelParams
 from pianofinger.evaluator.passage import HandState, PassageEvaluator
+from pianofinger.evaluator.spans import overspread_pair
 from pianofinger.hand import HandModel
-from pianofinger.keyboard import key_center_x
 from pianofinger.touches import Hand, Touch
 
 #: A finger's last touch still shapes the future if it ended less than this long (s)
 #: before the next onset: long enough to fly 0.3 m at the default fingertip speed.
 REST_HORIZON_S = 0.9
-
-
-def flat_pair_spans(model: HandModel) -> np.ndarray:
-    """Widest x distance (m) between the tips of each pair of digits, shape (5, 5).
-
-    Straight fingers, the lower digit turned to its radial lateral limit and the
-    higher to its ulnar one, measured in the plane of the hand (the wrist may
-    turn that distance onto the keyboard): no posture spreads two tips wider, so
-    a chord wider than this is pruned before any kinematics.
-    """
-    radial = np.empty((5, 2))
-    ulnar = np.empty((5, 2))
-    for d in range(5):
-        low, high = model.limits[d, 0]
-        # positive lateral angle is ulnar for fingers 2-5, radial for the thumb
-        radial_q, ulnar_q = (high, low) if d == 0 else (low, high)
-        radial[d] = digit_chain(model, d, [radial_q, 0.0, 0.0])[-1][:2]
-        ulnar[d] = digit_chain(model, d, [ulnar_q, 0.0, 0.0])[-1][:2]
-    spans = np.zeros((5, 5))
-    for i in range(5):
-        for j in range(i + 1, 5):
-            spans[i, j] = spans[j, i] = np.linalg.norm(ulnar[j] - radial[i])
-    return spans
 
 
 class FingeringProblem:
@@ -67,7 +43,7 @@ class FingeringProblem:
         self.groups = self.evaluator.groups
         self.weight = heuristic_weight
         self.respect_printed = respect_printed
-        self.spans = flat_pair_spans(model)
+        self.spans = self.evaluator.spans
         self._left = [sum(len(g) for g in self.groups[k:]) for k in range(len(self.groups) + 1)]
         self._actions = [self._chord_fingerings(group) for group in self.groups]
         self._reasons: dict[int, str] = {}
@@ -144,12 +120,7 @@ class FingeringProblem:
         return options
 
     def _spannable(self, group, fingers) -> bool:
-        xs = [key_center_x(t.pitch) for t in group]
-        for a in range(len(group)):
-            for b in range(a + 1, len(group)):
-                if abs(xs[b] - xs[a]) > self.spans[fingers[a] - 1, fingers[b] - 1]:
-                    return False
-        return True
+        return overspread_pair([t.pitch for t in group], fingers, self.spans) is None
 
 
 class _Finished:

@@ -72,27 +72,11 @@ def test_octave_and_ninth_are_within_the_medium_hand(top):
     assert evaluate_fingering(chord([60, top]), [1, 5]).feasible
 
 
-def beyond_flat_span(reason):
-    return pytest.mark.xfail(
-        strict=True,
-        reason="requirement not met: " + reason + "; the model's thumb and little fingertips can be further apart "
-        "than its flat span (Boyle's measure, fingers straight and abducted) by hyperextending (CMC flexion and "
-        "little MCP at -20 deg): 237.9 / 258.9 / 279.9 mm for S / M / L against flat spans of 199.9 / 217.5 / 235.2 mm",
-    )
-
-
-@pytest.mark.parametrize(
-    ("size", "top", "interval"),
-    [
-        # the M hand could reach C4+F5 (235 mm) by hyperextending, but its pose solve does not find that posture
-        ("M", 77, "eleventh"),
-        pytest.param("S", 76, "tenth", marks=beyond_flat_span("the S hand (flat span 199.9 mm) plays C4+E5 "
-                                                             "(211.5 mm) with 1, 5")),
-    ],
-)
+@pytest.mark.parametrize(("size", "top", "interval"), [("M", 77, "eleventh"), ("S", 76, "tenth")])
 def test_a_chord_wider_than_the_flat_span_is_infeasible(size, top, interval):
     # Boyle et al.: a hand whose flat 1-5 span is below the distance between the key centres
-    # cannot play the interval (a tenth needs about 21.6 cm)
+    # cannot play the interval (a tenth needs about 21.6 cm), though the model's joint limits
+    # would let a hyperextended thumb and little finger reach a little further
     model = hand_model(size)
     assert flat_span(model) < kb.key_center_x(top) - kb.key_center_x(60)
     assert_infeasible(evaluate_fingering(chord([60, top]), [1, 5], model=model), "span too wide")

@@ -9,10 +9,11 @@ from hypothesis import strategies as st
 
 from pianofinger.evaluator.params import DEFAULT_PARAMS
 from pianofinger.evaluator.passage import PassageEvaluator
+from pianofinger.evaluator.spans import flat_pair_spans
 from pianofinger.hand import hand_model
 from pianofinger.search import find_fingering, find_hand_fingering
 from pianofinger.search.astar import best_first
-from pianofinger.search.problem import FingeringProblem, flat_pair_spans
+from pianofinger.search.problem import FingeringProblem
 from pianofinger.touches import Hand, Touch, check_touches, make_piece
 
 MODEL = hand_model("M")
