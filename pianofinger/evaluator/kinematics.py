@@ -5,6 +5,12 @@ the keyboard frame (m) and the hand's orientation ``Rz(azimuth) Rx(pitch)
 Ry(roll)`` (rad).  A digit's posture is its three effective DOFs ``q``
 (see :mod:`pianofinger.hand`).  Each digit is a chain of four points: its
 first joint (thumb CMC, finger MCP), the next two joints, and the fingertip.
+
+Inverse kinematics: fingers 2-5 in closed form (their abduction and flexion
+axes meet at the MCP and DIP is tied to PIP, so the solution is unique and
+needs no start; about a fifth faster per pose cost than Newton-Raphson), the
+thumb, whose coupled MCP abduction takes the tip out of one plane, by
+Newton-Raphson on the 3x3 system.
 """
 
 from __future__ import annotations
@@ -189,13 +195,9 @@ def _damped_step(jac, error, free, step, a, b):
 
 
 @_jit
-def ik_into(origin, frame, segments, couplings, thumb, limits, target, q0, q, points, frames, jac, work):
-    """Inverse kinematics of one digit in place (see :func:`solve_digit_ik`).
-
-    Writes the posture into ``q`` (3,) and the joint points into ``points``
-    (4, 3); ``frames`` (6, 3, 3), ``jac`` (3, 3) and ``work`` (6, 3) are
-    scratch.  Returns the remaining distance to the target (m).
-    """
+def _newton_ik_into(origin, frame, segments, couplings, thumb, limits, target, q0, q, points, frames, jac, work):
+    """Inverse kinematics of one digit in place by damped Newton-Raphson with an active set;
+    arguments as :func:`ik_into`."""
     error, step, rhs = work[0], work[1], work[2]
     scratch = work[3:6]
     for i in range(3):
@@ -237,13 +239,105 @@ def ik_into(origin, frame, segments, couplings, thumb, limits, target, q0, q, po
 
 
 @_jit
-def solve_digit_ik(wrist, rotation, base, base_rotation, segments, couplings, thumb, limits, target, q0):
-    """Place one fingertip on ``target`` by Newton-Raphson on the 3x3 system, within joint limits.
+def _curled_reach(segments, ratio, flex):
+    """Distance (m) from a finger's MCP to its tip at PIP flexion ``flex`` (DIP = ratio * flex),
+    its derivative with respect to ``flex``, and the tip's angle below the proximal phalanx."""
+    k = 1.0 + ratio
+    along = segments[0] + segments[1] * np.cos(flex) + segments[2] * np.cos(k * flex)
+    below = segments[1] * np.sin(flex) + segments[2] * np.sin(k * flex)
+    reach = np.sqrt(along * along + below * below)
+    d_along = -segments[1] * np.sin(flex) - k * segments[2] * np.sin(k * flex)
+    d_below = segments[1] * np.cos(flex) + k * segments[2] * np.cos(k * flex)
+    return reach, (along * d_along + below * d_below) / reach, np.arctan2(below, along)
 
-    Each step solves J dq = e (lightly damped against singularities) for the
-    joints that are free; a joint at a limit that the step would push further
-    is held there and the system solved again for the others (an active set).
-    Starts from ``q0`` (the previous solution).
+
+@_jit
+def _finger_ik_into(origin, frame, segments, couplings, limits, target, q, points, frames):
+    """Closed-form inverse kinematics of a finger 2-5; returns False when the MCP flexion
+    would leave its limits (the caller then falls back to Newton-Raphson).
+
+    The abduction axis (the base frame's z) and the flexion axes meet at the MCP,
+    so the finger lies in the plane through the MCP turned by the abduction:
+    abduction = the target's azimuth about z; with DIP tied to PIP the
+    MCP-tip distance depends on the PIP flexion alone and decreases over
+    its range (while PIP + DIP stay under 180 deg), so PIP is the root of one equation (safeguarded Newton); the
+    MCP flexion turns the curled finger onto the target's direction.  A target
+    off the plane (abduction at a limit) or beyond the reach range is replaced by
+    the nearest point the finger can touch with the clamped joints.
+    """
+    ratio = couplings[0]
+    dx, dy, dz = target[0] - origin[0], target[1] - origin[1], target[2] - origin[2]
+    u = dx * frame[0, 0] + dy * frame[1, 0] + dz * frame[2, 0]
+    v = dx * frame[0, 1] + dy * frame[1, 1] + dz * frame[2, 1]
+    w = dx * frame[0, 2] + dy * frame[1, 2] + dz * frame[2, 2]
+    # a tip curled back behind the MCP (v < 0) lies in the plane of the opposite azimuth
+    azimuth = np.arctan2(u, v) if v >= 0.0 else np.arctan2(-u, -v)
+    q[0] = min(max(azimuth, limits[0, 0]), limits[0, 1])
+    forward = u * np.sin(q[0]) + v * np.cos(q[0])
+    wanted = np.sqrt(forward * forward + w * w)
+    low, high = limits[2, 0], limits[2, 1]
+    longest, _, _ = _curled_reach(segments, ratio, low)
+    shortest, _, _ = _curled_reach(segments, ratio, high)
+    if wanted >= longest:
+        flex = low
+    elif wanted <= shortest:
+        flex = high
+    else:
+        # reach falls from `longest` at `low` to `shortest` at `high`: start by linear interpolation
+        flex = low + (high - low) * (longest - wanted) / (longest - shortest)
+        for _ in range(30):
+            reach, slope, _ = _curled_reach(segments, ratio, flex)
+            error = reach - wanted
+            if abs(error) < 1e-10:
+                break
+            if error > 0.0:
+                low = flex
+            else:
+                high = flex
+            step = flex - error / slope if slope < 0.0 else 0.5 * (low + high)
+            flex = step if low < step < high else 0.5 * (low + high)
+    q[2] = flex
+    _, _, curl = _curled_reach(segments, ratio, flex)
+    mcp = np.arctan2(-w, forward) - curl
+    if mcp > np.pi:
+        mcp -= 2.0 * np.pi
+    elif mcp <= -np.pi:
+        mcp += 2.0 * np.pi
+    if mcp < limits[1, 0] - 1e-9 or mcp > limits[1, 1] + 1e-9:
+        return False
+    q[1] = min(max(mcp, limits[1, 0]), limits[1, 1])
+    chain(origin, frame, segments, couplings, False, q, points, frames)
+    return True
+
+
+@_jit
+def ik_into(origin, frame, segments, couplings, thumb, limits, target, q0, q, points, frames, jac, work):
+    """Inverse kinematics of one digit in place (see :func:`solve_digit_ik`).
+
+    Fingers 2-5 are solved in closed form (:func:`_finger_ik_into`) unless their
+    MCP flexion would leave its limits; the thumb, whose MCP abduction is tied
+    to its CMC abduction, and those cases by Newton-Raphson from ``q0``.
+    Writes the posture into ``q`` (3,) and the joint points into ``points``
+    (4, 3); ``frames`` (6, 3, 3), ``jac`` (3, 3) and ``work`` (6, 3) are
+    scratch.  Returns the remaining distance to the target (m).
+    """
+    if not thumb and limits[2, 0] >= 0.0 and \
+            _finger_ik_into(origin, frame, segments, couplings, limits, target, q, points, frames):
+        return np.sqrt((target[0] - points[3, 0]) ** 2 + (target[1] - points[3, 1]) ** 2 +
+                       (target[2] - points[3, 2]) ** 2)
+    return _newton_ik_into(origin, frame, segments, couplings, thumb, limits, target, q0, q, points, frames, jac, work)
+
+
+@_jit
+def solve_digit_ik(wrist, rotation, base, base_rotation, segments, couplings, thumb, limits, target, q0):
+    """Place one fingertip on ``target`` within joint limits (see :func:`ik_into`).
+
+    The thumb (and a finger whose MCP flexion the closed form would take
+    beyond its limits) is solved by Newton-Raphson on the 3x3 system: each
+    step solves J dq = e (lightly damped against singularities) for the joints
+    that are free; a joint at a limit that the step would push further is held
+    there and the system solved again for the others (an active set).  Newton
+    starts from ``q0`` (the previous solution); the closed form needs no start.
 
     Returns
     -------

@@ -229,6 +229,17 @@ def test_ik_round_trip_thumb_from_neutral():
     assert not failures, failures
 
 
+@settings(max_examples=300, derandomize=True, deadline=None)
+@given(st.integers(1, 4), st.tuples(unit, unit, unit), st.tuples(*[unit] * 6), st.tuples(unit, unit, unit))
+def test_finger_ik_reaches_every_reachable_target_from_any_start(digit, fractions, wrist_values, start):
+    # fingers 2-5 are solved in closed form: no start, however far, can lead it astray
+    wrist = wrist_from(wrist_values)
+    target = digit_chain(MODEL, digit, posture_from(digit, fractions), wrist)[-1]
+    q, residual = joint_angles_from_target(MODEL, digit, wrist, target, posture_from(digit, start))
+    assert residual < IK_TOLERANCE
+    assert np.all(q >= LOWER[digit]) and np.all(q <= UPPER[digit])
+
+
 def test_ik_converges_to_its_own_tolerance_when_started_on_the_answer():
     rng = np.random.default_rng(3)
     for k in range(50):
