@@ -241,14 +241,23 @@ def _newton_ik_into(origin, frame, segments, couplings, thumb, limits, target, q
 @_jit
 def _curled_reach(segments, ratio, flex):
     """Distance (m) from a finger's MCP to its tip at PIP flexion ``flex`` (DIP = ratio * flex),
-    its derivative with respect to ``flex``, and the tip's angle below the proximal phalanx."""
+    and its derivative with respect to ``flex``."""
     k = 1.0 + ratio
     along = segments[0] + segments[1] * np.cos(flex) + segments[2] * np.cos(k * flex)
     below = segments[1] * np.sin(flex) + segments[2] * np.sin(k * flex)
     reach = np.sqrt(along * along + below * below)
     d_along = -segments[1] * np.sin(flex) - k * segments[2] * np.sin(k * flex)
     d_below = segments[1] * np.cos(flex) + k * segments[2] * np.cos(k * flex)
-    return reach, (along * d_along + below * d_below) / reach, np.arctan2(below, along)
+    return reach, (along * d_along + below * d_below) / reach
+
+
+@_jit
+def _curl(segments, ratio, flex):
+    """Angle (rad) of a finger's MCP-tip line below its proximal phalanx at PIP flexion ``flex``."""
+    k = 1.0 + ratio
+    along = segments[0] + segments[1] * np.cos(flex) + segments[2] * np.cos(k * flex)
+    below = segments[1] * np.sin(flex) + segments[2] * np.sin(k * flex)
+    return np.arctan2(below, along)
 
 
 @_jit
@@ -258,12 +267,13 @@ def _finger_ik_into(origin, frame, segments, couplings, limits, target, q, point
 
     The abduction axis (the base frame's z) and the flexion axes meet at the MCP,
     so the finger lies in the plane through the MCP turned by the abduction:
-    abduction = the target's azimuth about z; with DIP tied to PIP the
-    MCP-tip distance depends on the PIP flexion alone and decreases over
-    its range (while PIP + DIP stay under 180 deg), so PIP is the root of one equation (safeguarded Newton); the
-    MCP flexion turns the curled finger onto the target's direction.  A target
-    off the plane (abduction at a limit) or beyond the reach range is replaced by
-    the nearest point the finger can touch with the clamped joints.
+    abduction = the target's azimuth about z.  With DIP tied to PIP the MCP-tip
+    distance depends on the PIP flexion alone and decreases over its range
+    (while PIP + DIP stay under 180 deg), so PIP is the root of one equation
+    (safeguarded Newton); the MCP flexion turns the curled finger onto the
+    target's direction.  A target off the plane (abduction at a limit) or
+    beyond the reach range is replaced by the nearest point the finger can
+    touch with the clamped joints.
     """
     ratio = couplings[0]
     dx, dy, dz = target[0] - origin[0], target[1] - origin[1], target[2] - origin[2]
@@ -276,8 +286,8 @@ def _finger_ik_into(origin, frame, segments, couplings, limits, target, q, point
     forward = u * np.sin(q[0]) + v * np.cos(q[0])
     wanted = np.sqrt(forward * forward + w * w)
     low, high = limits[2, 0], limits[2, 1]
-    longest, _, _ = _curled_reach(segments, ratio, low)
-    shortest, _, _ = _curled_reach(segments, ratio, high)
+    longest, _ = _curled_reach(segments, ratio, low)
+    shortest, _ = _curled_reach(segments, ratio, high)
     if wanted >= longest:
         flex = low
     elif wanted <= shortest:
@@ -286,7 +296,7 @@ def _finger_ik_into(origin, frame, segments, couplings, limits, target, q, point
         # reach falls from `longest` at `low` to `shortest` at `high`: start by linear interpolation
         flex = low + (high - low) * (longest - wanted) / (longest - shortest)
         for _ in range(30):
-            reach, slope, _ = _curled_reach(segments, ratio, flex)
+            reach, slope = _curled_reach(segments, ratio, flex)
             error = reach - wanted
             if abs(error) < 1e-10:
                 break
@@ -297,8 +307,7 @@ def _finger_ik_into(origin, frame, segments, couplings, limits, target, q, point
             step = flex - error / slope if slope < 0.0 else 0.5 * (low + high)
             flex = step if low < step < high else 0.5 * (low + high)
     q[2] = flex
-    _, _, curl = _curled_reach(segments, ratio, flex)
-    mcp = np.arctan2(-w, forward) - curl
+    mcp = np.arctan2(-w, forward) - _curl(segments, ratio, flex)
     if mcp > np.pi:
         mcp -= 2.0 * np.pi
     elif mcp <= -np.pi:
