@@ -12,9 +12,9 @@ When ``anchor_rate`` (1/s) is positive, G also counts the hand-motion term
 for moving the wrist from the pose ``anchor`` of the previous frame, which
 keeps the animated wrist continuous when the set of touching fingers changes,
 and for turning the joints of the fingers on their keys away from their
-previous posture ``q_start``, which keeps a held finger on its IK branch (near
-the posture where the two branches of its MCP/PIP pair meet, a small wrist
-motion could otherwise swap flexion between them).
+previous posture ``q_start``, which keeps the wrist from moving where a small
+motion would turn a held finger's joints a lot (near a straight finger, MCP
+and PIP trade flexion).
 
 """
 

@@ -95,7 +95,7 @@ def test_the_hand_turned_round_costs_far_more():
 @pytest.mark.xfail(
     strict=True,
     reason="not reproduced: Kim ranks (13)(24)(13)(24) (2001) above (24)(35)(14)(23) (2572); ours reverses "
-    "the two (42.30 against 18.70, both above the result's 12.19)",
+    "the two (41.41 against 25.25, both above the result's 11.19)",
 )
 def test_piece_b_ranking_follows_kim():
     costs = [evaluate("B", f).cost for f in WRITTEN["B"]]

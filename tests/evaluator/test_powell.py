@@ -93,8 +93,9 @@ def test_reaches_scipy_powell_cost_on_most_configurations():
 @pytest.mark.xfail(
     strict=True,
     reason="model limitation: G is multimodal and both methods are local, so from the same start each finds "
-    "a lower minimum on some configurations: ours is more than 2 % above scipy's on 4 of 14 (middle on E4 "
-    "+26 %, black keys C#4 D#4 +8 %, seventh chord +8 %, index on C4 +8 %), and far below it on 7",
+    "a lower minimum on some configurations: ours is more than 2 % above scipy's on 5 of 14 (index on C4 "
+    "+29 %, five fingers C4-G4 +18 %, black keys C#4 D#4 +14 %, fifth C4 G4 +6 %, 2 on C4 and 4 on F4 +6 %), "
+    "and far below it on 9",
 )
 def test_reaches_scipy_powell_cost_on_every_configuration():
     worse, text = comparison_table()
