@@ -258,7 +258,6 @@ class PassageEvaluator:
         what = "key out of reach" if len(digits) == 1 else f"span too wide for fingers {digits}"
         return f"{what} ({short:.1f} mm short) at {_where(group[0])}"
 
-
     def _overspread(self, group, fingers, a: int, b: int) -> str:
         low, high = group[a], group[b]
         apart = abs(key_center_x(high.pitch) - key_center_x(low.pitch)) * 1000
