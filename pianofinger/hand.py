@@ -160,16 +160,12 @@ def flat_span(model: HandModel) -> float:
     """Return the flat thumb-to-little-fingertip span in metres.
 
     Fingers straight (flexions at 0) on a table, thumb and little finger
-    abducted to their limits: the quantity measured by Boyle et al. (2015).
+    abducted to their limits: the quantity measured by Boyle et al. (2015),
+    and the widest chord the evaluator lets them play.
     """
-    from pianofinger.evaluator.kinematics import digit_chain
+    from pianofinger.evaluator.spans import flat_pair_spans
 
-    q = np.zeros((5, 3))
-    q[0, 0] = model.limits[0, 0, 1]
-    q[4, 0] = model.limits[4, 0, 1]
-    thumb = digit_chain(model, 0, q[0])[-1]
-    little = digit_chain(model, 4, q[4])[-1]
-    return float(np.linalg.norm((thumb - little)[:2]))
+    return float(flat_pair_spans(model)[0, 4])
 
 
 def hand_model(size: str | float = "M") -> HandModel:

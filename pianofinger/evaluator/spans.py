@@ -23,7 +23,8 @@ def flat_pair_spans(model: HandModel) -> np.ndarray:
 
     Straight fingers, the lower digit turned to its radial lateral limit and the
     higher to its ulnar one, measured in the plane of the hand (the wrist may
-    turn that distance onto the keyboard).
+    turn that distance onto the keyboard).  The thumb-little entry is the flat
+    span of :func:`pianofinger.hand.flat_span`, which sizes the hand.
     """
     radial = np.empty((5, 2))
     ulnar = np.empty((5, 2))

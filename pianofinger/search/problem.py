@@ -43,7 +43,6 @@ class FingeringProblem:
         self.groups = self.evaluator.groups
         self.weight = heuristic_weight
         self.respect_printed = respect_printed
-        self.spans = self.evaluator.spans
         self._left = [sum(len(g) for g in self.groups[k:]) for k in range(len(self.groups) + 1)]
         self._actions = [self._chord_fingerings(group) for group in self.groups]
         self._reasons: dict[int, str] = {}
@@ -120,7 +119,7 @@ class FingeringProblem:
         return options
 
     def _spannable(self, group, fingers) -> bool:
-        return overspread_pair([t.pitch for t in group], fingers, self.spans) is None
+        return overspread_pair([t.pitch for t in group], fingers, self.evaluator.spans) is None
 
 
 class _Finished:
