@@ -239,25 +239,25 @@ def _newton_ik_into(origin, frame, segments, couplings, thumb, limits, target, q
 
 
 @_jit
-def _curled_reach(segments, ratio, flex):
-    """Distance (m) from a finger's MCP to its tip at PIP flexion ``flex`` (DIP = ratio * flex),
-    and its derivative with respect to ``flex``."""
+def _curled_tip(segments, ratio, flex):
+    """A finger's tip relative to its MCP at PIP flexion ``flex`` (DIP = ratio * flex), in the
+    plane of the finger: (along the proximal phalanx, below it), metres."""
     k = 1.0 + ratio
     along = segments[0] + segments[1] * np.cos(flex) + segments[2] * np.cos(k * flex)
     below = segments[1] * np.sin(flex) + segments[2] * np.sin(k * flex)
+    return along, below
+
+
+@_jit
+def _curled_reach(segments, ratio, flex):
+    """Distance (m) from a finger's MCP to its tip at PIP flexion ``flex``, and its derivative
+    with respect to ``flex``."""
+    k = 1.0 + ratio
+    along, below = _curled_tip(segments, ratio, flex)
     reach = np.sqrt(along * along + below * below)
     d_along = -segments[1] * np.sin(flex) - k * segments[2] * np.sin(k * flex)
     d_below = segments[1] * np.cos(flex) + k * segments[2] * np.cos(k * flex)
     return reach, (along * d_along + below * d_below) / reach
-
-
-@_jit
-def _curl(segments, ratio, flex):
-    """Angle (rad) of a finger's MCP-tip line below its proximal phalanx at PIP flexion ``flex``."""
-    k = 1.0 + ratio
-    along = segments[0] + segments[1] * np.cos(flex) + segments[2] * np.cos(k * flex)
-    below = segments[1] * np.sin(flex) + segments[2] * np.sin(k * flex)
-    return np.arctan2(below, along)
 
 
 @_jit
@@ -307,7 +307,8 @@ def _finger_ik_into(origin, frame, segments, couplings, limits, target, q, point
             step = flex - error / slope if slope < 0.0 else 0.5 * (low + high)
             flex = step if low < step < high else 0.5 * (low + high)
     q[2] = flex
-    mcp = np.arctan2(-w, forward) - _curl(segments, ratio, flex)
+    along, below = _curled_tip(segments, ratio, flex)
+    mcp = np.arctan2(-w, forward) - np.arctan2(below, along)
     if mcp > np.pi:
         mcp -= 2.0 * np.pi
     elif mcp <= -np.pi:
