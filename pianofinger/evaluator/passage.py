@@ -78,20 +78,18 @@ class Step:
 
 @dataclass(frozen=True, slots=True)
 class Configuration:
-    """What the pose optimisation is given at one instant: targets of the non-idle digits."""
+    """What the pose optimisation is given at one instant: targets of the non-idle digits.
+
+    ``key`` is its hashable identity for the pose cache: each non-idle digit,
+    its kind of state and its target in cells of :data:`TARGET_GRID`.
+    """
 
     targets: np.ndarray
     nonidle: np.ndarray
     touching: np.ndarray
     hard: np.ndarray
     states: tuple[int, ...]
-
-    def key(self) -> tuple:
-        """Hashable identity for the pose cache."""
-        cells = np.round(self.targets / TARGET_GRID).astype(np.int64)
-        return tuple(
-            (d, int(self.touching[d]) + int(self.hard[d]), tuple(cells[d])) for d in range(5) if self.nonidle[d]
-        )
+    key: tuple
 
 
 def configuration_at(t: float, plans, rounded: bool = True) -> Configuration:
@@ -107,12 +105,15 @@ def configuration_at(t: float, plans, rounded: bool = True) -> Configuration:
             continue  # the earlier plan still holds the finger
         states[digit] = state
         targets[digit] = plan.tip_at(t)
+    cells = np.round(targets / TARGET_GRID)
     if rounded:
-        targets = np.round(targets / TARGET_GRID) * TARGET_GRID
+        targets = cells * TARGET_GRID
+    touching = [s in TOUCH_STATES for s in states]
+    hard = [s in (PUSH, SOUND) for s in states]
+    rows = cells.astype(np.int64).tolist()
+    key = tuple((d, touching[d] + hard[d], tuple(rows[d])) for d in range(5) if states[d] != IDLE)
     nonidle = np.array([s != IDLE for s in states])
-    touching = np.array([s in TOUCH_STATES for s in states])
-    hard = np.array([s in (PUSH, SOUND) for s in states])
-    return Configuration(targets, nonidle, touching, hard, tuple(states))
+    return Configuration(targets, nonidle, np.array(touching), np.array(hard), tuple(states), key)
 
 
 class PassageEvaluator:
@@ -151,7 +152,7 @@ class PassageEvaluator:
     def pose(self, config: Configuration) -> PoseSolution:
         """The optimised pose for a configuration, from the cache when seen before."""
         self.lookups += 1
-        key = config.key()
+        key = config.key
         solution = self.cache.get(key)
         if solution is None:
             solution = self.solver.solve(config.targets, config.nonidle, config.touching, config.hard)
@@ -246,7 +247,7 @@ class PassageEvaluator:
             wrist = solution.wrist
             if last is not None and t > last[0]:
                 raw[motion] += wrist_displacement(wrist, last[1]) / max(t - last[0], 1e-3)
-            last = (t, wrist, config.key())
+            last = (t, wrist, config.key)
             seen.append((t, self.solver.cost_rate(solution)))
         terms = self.solver.cost_weights * raw
         state = HandState(after.groups, after.plans, last)
