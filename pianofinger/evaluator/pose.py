@@ -129,6 +129,27 @@ class PoseSolver:
         z[9:12] = self.model.neutral[0]
         return z
 
+    def fitted_azimuth(self, targets: np.ndarray, nonidle: np.ndarray) -> float:
+        """Azimuth (rad) that best turns the relaxed hand's fingertips onto the targets of the
+        ``nonidle`` digits: the least-squares rotation about the vertical of the tips'
+        horizontal positions about their mean onto the targets' (0 for fewer than two digits),
+        kept inside the wrist's azimuth range.
+
+        Where the thumb passes under a finger (or a finger over another) the targets are
+        turned against the relaxed hand, and from a level hand Powell tends to stop in a
+        local minimum with the flying finger far off its path; the hand turned this way
+        starts on the far side of that (``bench/pose_starts.py`` measures both starts).
+        """
+        if np.count_nonzero(nonidle) < 2:
+            return 0.0
+        relaxed = self._relaxed_tips[nonidle, :2]
+        wanted = targets[nonidle, :2]
+        a = relaxed - relaxed.mean(axis=0)
+        b = wanted - wanted.mean(axis=0)
+        angle = np.arctan2((a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]).sum(), (a * b).sum())
+        low, high = self.params.wrist_azimuth
+        return float(min(max(angle, low), high))
+
     def bounds(self, targets: np.ndarray, nonidle: np.ndarray, guess: np.ndarray):
         """Box bounds of the full variables around the targets of the ``nonidle`` digits."""
         p = self.params
@@ -166,10 +187,13 @@ class PoseSolver:
         idle joints and the inverse kinematics; with ``anchor_rate`` (1/s, the
         frame rate) moving the wrist away from ``start`` costs the hand-motion
         term, as between animation frames.  By default the start is a
-        relaxed hand over the targets (deterministic, so equal configurations
-        give equal poses); if the targets are not all reached from there, the
-        solve is repeated from the hand turned by each of
-        :data:`RESTART_AZIMUTHS` and the best result kept.
+        relaxed, level hand over the targets (deterministic, so equal
+        configurations give equal poses).  If the keys are reached but a
+        flying fingertip stays off its path, the solve is repeated from the
+        hand turned to fit the targets (:meth:`fitted_azimuth`) and the cheaper
+        pose kept.  If the keys are not all reached, the solve is repeated
+        from the hand placed by the fingers on them, level and turned by each
+        of :data:`RESTART_AZIMUTHS`, and the best result kept.
         """
         targets = np.ascontiguousarray(targets, dtype=float)
         nonidle = np.asarray(nonidle, dtype=np.bool_)
@@ -178,8 +202,16 @@ class PoseSolver:
         if start is not None:
             start = np.array(start, dtype=float)
             return self._solve_from(start, targets, nonidle, touching, hard, start_postures, start[:6], anchor_rate)
+        tolerance = self.params.reach_tolerance
         guess = self.start_guess(targets, nonidle)
         best = self._solve_from(guess, targets, nonidle, touching, hard, None)
+        if best.residual <= tolerance < best.residuals[nonidle].max(initial=0.0):  # a flying tip off its path
+            azimuth = self.fitted_azimuth(targets, nonidle)
+            if azimuth != 0.0:
+                candidate = self._solve_from(self.start_guess(targets, nonidle, azimuth), targets, nonidle,
+                                             touching, hard, None)
+                if candidate.residual <= tolerance and candidate.cost < best.cost:
+                    best = candidate
         # if the keys are not reached, place the hand by the fingers that must be on them
         # (flying fingers may be far away), level and then turned
         anchored = hard if hard.any() else nonidle

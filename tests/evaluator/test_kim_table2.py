@@ -58,8 +58,10 @@ def groups(fingering: str) -> list[tuple[int, ...]]:
 
 
 @functools.cache
-def evaluate(piece: str, fingering: str, params=HAND_SET_PARAMS):
+def evaluate(piece: str, fingering: str, learned: bool = False):
+    """The evaluation with Kim's cost (the hand-set parameters) or, with ``learned``, the shipped ones."""
     t = touches(piece)
+    params = DEFAULT_PARAMS if learned else HAND_SET_PARAMS
     return evaluate_fingering(t, fingers_from_groups(t, groups(fingering)), params=params)
 
 
@@ -94,8 +96,9 @@ def test_the_hand_turned_round_costs_far_more():
 
 @pytest.mark.xfail(
     strict=True,
+    raises=AssertionError,
     reason="not reproduced: Kim ranks (13)(24)(13)(24) (2001) above (24)(35)(14)(23) (2572); ours reverses "
-    "the two (41.41 against 25.25, both above the result's 11.19)",
+    "the two (37.32 against 20.07, both above the result's 8.71)",
 )
 def test_piece_b_ranking_follows_kim():
     costs = [evaluate("B", f).cost for f in WRITTEN["B"]]
@@ -108,14 +111,10 @@ def test_piece_a_ranking_follows_kim():
     assert costs == sorted(costs), table("A")
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="the shipped, learned cost weights put Kim's second choice first in both excerpts: "
-    "A (14)(25)(13)(24), B (13)(24)(15)(24) (docs/learning.md)",
-)
 @pytest.mark.parametrize("piece", ["A", "B"])
 def test_the_papers_result_costs_least_with_the_learned_weights(piece):
-    best = evaluate(piece, RESULT[piece], DEFAULT_PARAMS)
-    others = [evaluate(piece, f, DEFAULT_PARAMS) for f in WRITTEN[piece] if f != RESULT[piece]]
-    assert all(best.cost < other.cost for other in others)
+    best = evaluate(piece, RESULT[piece], learned=True)
+    others = [evaluate(piece, f, learned=True) for f in WRITTEN[piece] if f != RESULT[piece]]
+    assert all(best.cost < other.cost for other in others), [(f, evaluate(piece, f, learned=True).cost)
+                                                             for f in WRITTEN[piece]]
 

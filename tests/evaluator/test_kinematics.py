@@ -203,6 +203,7 @@ def test_ik_round_trip_from_a_warm_start_inside_the_limits():
 
 @pytest.mark.xfail(
     strict=True,
+    raises=AssertionError,
     reason="model limitation: with postures anywhere in the limits and a start on a limit, "
     "Newton-Raphson with an active set can stop at a vertex of the box: seed 7, 1000 warm starts "
     "(<= 5 deg) per digit, 1 of 5000 fails, a thumb at (-18.0, 44.9, 0.9) deg (two joints near a "
@@ -219,6 +220,7 @@ def test_ik_round_trip_from_a_warm_start_anywhere_within_the_limits():
 
 @pytest.mark.xfail(
     strict=True,
+    raises=AssertionError,
     reason="model limitation: Newton-Raphson from the neutral thumb (10, 10, 20 deg) is local; "
     "2 of 200 random reachable thumb targets (seed 5) are missed, by 71 mm at (56.8, -18.6, 2.3) deg "
     "and 0.42 mm at (25.2, -11.6, -7.5) deg, both with CMC flexion near its -20 deg limit",

@@ -182,8 +182,6 @@ def test_textbook_c_major_fingering_is_cheapest():
     assert costs["12312345"] < costs["11111111"], costs
 
 
-@pytest.mark.xfail(strict=True, reason="the shipped, learned cost weights prefer 1234 1234 for one octave of "
-                   "C major (2.13 against 2.43); docs/learning.md")
 def test_textbook_c_major_fingering_is_cheapest_with_the_learned_weights():
     touches = line(C_MAJOR)
     costs = {f: evaluate_fingering(touches, fingers(f)).cost for f in ("12312345", "12341234")}
@@ -285,12 +283,13 @@ def test_symmetric_passages_agree_in_everything_but_noise():
 
 @pytest.mark.xfail(
     strict=True,
+    raises=AssertionError,
     reason="model limitation: transposing by an octave or mirroring into the left hand about D4 is an exact "
     "symmetry of the keyboard and of G, but Powell's local search on a multimodal G turns float rounding into "
     "slightly different minima, which the hand-motion term (wrist displacement^2 / dt between sampled instants "
-    "as little as 20 ms apart) amplifies: over the six versions of each passage the cost spreads by 1.0 % "
-    "(12345), 0.45 % (12312), 1.5 % (black keys), 0.1 % (3213, the crossing) and 0.4 % (scale); 5-48 % before "
-    "the fingers' IK was solved in closed form",
+    "as little as 20 ms apart) amplifies: over the six versions of each passage the cost spreads by 0.97 % "
+    "(12345), 0.0 % (12312), 1.27 % (black keys), 0.09 % (3213, the crossing) and 0.25 % (scale); 5-48 % "
+    "before the fingers' IK was solved in closed form",
 )
 def test_cost_is_invariant_under_octave_transposition_and_mirroring():
     spreads = {}

@@ -92,6 +92,7 @@ def test_reaches_scipy_powell_cost_on_most_configurations():
 
 @pytest.mark.xfail(
     strict=True,
+    raises=AssertionError,
     reason="model limitation: G is multimodal and both methods are local, so from the same start each finds "
     "a lower minimum on some configurations: ours is more than 2 % above scipy's on 5 of 14 (index on C4 "
     "+29 %, five fingers C4-G4 +18 %, black keys C#4 D#4 +14 %, fifth C4 G4 +6 %, 2 on C4 and 4 on F4 +6 %), "
