@@ -7,9 +7,10 @@ right hand is extended by every finger for 20 onset groups (what
 (``PoseSolver.solve``), and again from the relaxed hand placed by the fingers
 on their keys, level and turned by each of ``RESTART_AZIMUTHS``, and from the
 hand turned by the least-squares azimuth that fits its relaxed fingertips
-onto the targets.  Reports, over the configurations whose keys are reached,
-how often a flying fingertip stays off its path and the minimised G of each
-start against the best found.
+onto the targets (``PoseSolver.fitted_azimuth``, the evaluator's second
+start).  Reports, over the configurations whose keys are reached, how often
+a flying fingertip stays off its path and the minimised G of each start
+against the best found.
 
     python bench/pose_starts.py
 """
@@ -47,17 +48,6 @@ def recorded_configurations() -> tuple[list, PoseSolver]:
     return list(seen.values()), evaluator.solver
 
 
-def fitted_azimuth(solver: PoseSolver, targets: np.ndarray, nonidle: np.ndarray) -> float:
-    """Least-squares turn (rad) of the relaxed fingertips onto the targets, horizontally."""
-    if np.count_nonzero(nonidle) < 2:
-        return 0.0
-    a = solver._relaxed_tips[nonidle, :2]
-    b = targets[nonidle, :2]
-    a, b = a - a.mean(axis=0), b - b.mean(axis=0)
-    angle = np.arctan2((a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]).sum(), (a * b).sum())
-    return float(np.clip(angle, *solver.params.wrist_azimuth))
-
-
 def main() -> None:
     configs, solver = recorded_configurations()
     tolerance = solver.params.reach_tolerance
@@ -71,7 +61,7 @@ def main() -> None:
         off_path += default.residuals[nonidle].max(initial=0.0) > tolerance
         anchored = hard if hard.any() else nonidle
         starts = [solver.start_guess(c.targets, anchored, az) for az in (0.0,) + RESTART_AZIMUTHS]
-        fitted = solver.start_guess(c.targets, nonidle, fitted_azimuth(solver, c.targets, nonidle))
+        fitted = solver.start_guess(c.targets, nonidle, solver.fitted_azimuth(c.targets, nonidle))
         solutions = [solver._solve_from(s, c.targets, nonidle, touching, hard, None) for s in starts + [fitted]]
         reached = [s.cost for s in solutions if s.residual <= tolerance]
         best = min(reached + [default.cost])

@@ -216,7 +216,7 @@ class PoseSolver:
         # (flying fingers may be far away), level and then turned
         anchored = hard if hard.any() else nonidle
         for azimuth in (0.0,) + RESTART_AZIMUTHS:
-            if best.residual <= self.params.reach_tolerance:
+            if best.residual <= tolerance:
                 break
             turned = self.start_guess(targets, anchored, azimuth)
             candidate = self._solve_from(turned, targets, nonidle, touching, hard, None)
