@@ -1,0 +1,42 @@
+"""The pose solve's second start: a flying finger left off its path by a level start."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from pianofinger.evaluator.params import DEFAULT_PARAMS
+from pianofinger.evaluator.passage import PassageEvaluator, configuration_at
+from pianofinger.hand import hand_model
+from pianofinger.touches import Hand, Touch, check_touches
+
+
+def thumb_under_configurations():
+    """Contact configurations of C D E F G played 1 2 3 1 2, legato: the thumb passes under
+    the middle finger to F while the middle finger flies up from E."""
+    touches = check_touches([Touch(0, p, i * 0.25, (i + 1) * 0.25, 0.6, 1.0, Hand.RIGHT)
+                             for i, p in enumerate([60, 62, 64, 65, 67])])
+    evaluator = PassageEvaluator(touches, Hand.RIGHT, hand_model("M"), DEFAULT_PARAMS)
+    state = evaluator.start()
+    configs = []
+    for finger in (1, 2, 3, 1, 2):
+        step = evaluator.extend(state, (finger,))
+        configs += [configuration_at(t, step.plans) for t, _ in step.samples]
+        state = step.state
+    return evaluator.solver, configs
+
+
+def test_solve_is_never_worse_than_the_level_start_and_rescues_the_thumb_passing_under():
+    solver, configs = thumb_under_configurations()
+    tolerance = DEFAULT_PARAMS.reach_tolerance
+    rescued = 0
+    for c in configs:
+        level = solver._solve_from(solver.start_guess(c.targets, c.nonidle), c.targets, c.nonidle, c.touching,
+                                   c.hard, None)
+        solved = solver.solve(c.targets, c.nonidle, c.touching, c.hard)
+        assert solved.residual <= tolerance
+        assert solved.cost <= level.cost
+        off_path = level.residuals[c.nonidle].max() > 5e-3
+        if off_path and solved.cost < 0.5 * level.cost:
+            rescued += 1
+            assert np.abs(solved.wrist[3]) > 0.05  # the hand turned to let the thumb under
+    assert rescued >= 1
