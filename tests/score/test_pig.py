@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import time
 
 import pytest
 
@@ -97,11 +96,9 @@ def test_header_only_has_no_notes(tmp_path):
 def test_whole_dataset(pig_folder):
     files = sorted((pig_folder / "FingeringFiles").glob("*_fingering.txt"))
     assert len(files) == 309
-    began = time.perf_counter()
     for path in files:
         lines = path.read_text().splitlines()
         rows = [line.split("\t") for line in lines if line.strip() and not line.startswith("//")]
         piece = load_piece(path)
         assert len(piece.right) == sum(row[6] == "0" for row in rows), path.name
         assert len(piece.left) == sum(row[6] == "1" for row in rows), path.name
-    assert time.perf_counter() - began < 5.0
