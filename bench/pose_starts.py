@@ -62,7 +62,7 @@ def main() -> None:
         anchored = hard if hard.any() else nonidle
         starts = [solver.start_guess(c.targets, anchored, az) for az in (0.0,) + RESTART_AZIMUTHS]
         fitted = solver.start_guess(c.targets, nonidle, solver.fitted_azimuth(c.targets, nonidle))
-        solutions = [solver._solve_from(s, c.targets, nonidle, touching, hard, None) for s in starts + [fitted]]
+        solutions = [solver.solve(c.targets, nonidle, touching, hard, start=s) for s in starts + [fitted]]
         reached = [s.cost for s in solutions if s.residual <= tolerance]
         best = min(reached + [default.cost])
         ratios["default"].append(default.cost / best)

@@ -30,8 +30,7 @@ def test_solve_is_never_worse_than_the_level_start_and_rescues_the_thumb_passing
     tolerance = DEFAULT_PARAMS.reach_tolerance
     rescued = 0
     for c in configs:
-        level = solver._solve_from(solver.start_guess(c.targets, c.nonidle), c.targets, c.nonidle, c.touching,
-                                   c.hard, None)
+        level = solver.solve(c.targets, c.nonidle, c.touching, c.hard, start=solver.start_guess(c.targets, c.nonidle))
         solved = solver.solve(c.targets, c.nonidle, c.touching, c.hard)
         assert solved.residual <= tolerance
         assert solved.cost <= level.cost
