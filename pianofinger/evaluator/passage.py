@@ -10,9 +10,12 @@ released.  Extending a state by one group needs only the
 hand's state at the end of its prefix (each finger's latest touch plan), so
 the search pays for the new stretch alone.
 
-Pose solutions are cached by their contact configuration (which digits are on
-or flying to which points, rounded to :data:`TARGET_GRID`), and start from a
-relaxed hand over the targets, so equal configurations cost the same wherever
+Pose solutions are cached by the shape of their contact configuration (which
+digits are on or flying to which points, rounded to :data:`TARGET_GRID`, with x
+taken from the first non-idle digit's target): G does not depend on where along
+the keyboard the hand is, so a configuration is solved once, moved to x = 0,
+and the pose moved back to every place the same shape recurs.  Solves start
+from a relaxed hand over the targets, so equal shapes cost the same wherever
 they occur.  The left hand plays on the mirrored keyboard with the right-hand
 model.
 """
@@ -27,6 +30,7 @@ from pianofinger.evaluator.costs import COST_TERMS, N_POSE_TERMS
 from pianofinger.evaluator.objective import wrist_displacement
 from pianofinger.evaluator.params import ModelParams
 from pianofinger.evaluator.pose import PoseSolution, PoseSolver
+from pianofinger.evaluator.pose_cache import shared_pose_cache
 from pianofinger.evaluator.spans import flat_pair_spans, overspread_pair
 from pianofinger.evaluator.states import IDLE, PUSH, SOUND, TOUCH_STATES, InfeasibleTouch, TouchPlan, plan_touch
 from pianofinger.hand import HandModel
@@ -80,8 +84,11 @@ class Step:
 class Configuration:
     """What the pose optimisation is given at one instant: targets of the non-idle digits.
 
-    ``key`` is its hashable identity for the pose cache: each non-idle digit,
-    its kind of state and its target in cells of :data:`TARGET_GRID`.
+    ``key`` is its hashable identity: each non-idle digit, its kind of state and
+    its target in cells of :data:`TARGET_GRID`.  ``shape`` is the same with x
+    counted from ``shift`` (m), the first non-idle digit's target x: the key of
+    the pose cache, equal for configurations that differ only by a move along
+    the keyboard.  Unless ``rounded`` is false, targets are on the grid.
     """
 
     targets: np.ndarray
@@ -90,12 +97,16 @@ class Configuration:
     hard: np.ndarray
     states: tuple[int, ...]
     key: tuple
+    shape: tuple
+    shift: float
+    #: the targets moved along x by ``-shift`` (m): the shape at x = 0, what the pose is solved for
+    shape_targets: np.ndarray
 
 
 def configuration_at(t: float, plans, rounded: bool = True) -> Configuration:
     """The non-idle digits, their states and fingertip targets at time ``t`` (s)."""
-    targets = np.zeros((5, 3))
     states = [IDLE] * 5
+    tips: list = [None] * 5
     for plan in plans:
         state = plan.state_at(t)
         if state == IDLE:
@@ -104,16 +115,26 @@ def configuration_at(t: float, plans, rounded: bool = True) -> Configuration:
         if states[digit] != IDLE:
             continue  # the earlier plan still holds the finger
         states[digit] = state
-        targets[digit] = plan.tip_at(t)
-    cells = np.round(targets / TARGET_GRID)
+        tips[digit] = plan.tip_in(state, t)
+    playing = [d for d in range(5) if states[d] != IDLE]
+    cells = {d: tuple(round(v / TARGET_GRID) for v in tips[d]) for d in playing}
+    origin = cells[playing[0]][0] if playing else 0
+    kinds = {d: (states[d] in TOUCH_STATES) + (states[d] in (PUSH, SOUND)) for d in playing}
+    key = tuple((d, kinds[d], cells[d]) for d in playing)
+    shape = tuple((d, kinds[d], (cells[d][0] - origin, cells[d][1], cells[d][2])) for d in playing)
+    targets = np.zeros((5, 3))
+    shape_targets = np.zeros((5, 3))
+    for d, _, cell in shape:
+        shape_targets[d] = cell
+        targets[d] = cells[d] if rounded else tips[d]
+    shape_targets *= TARGET_GRID
     if rounded:
-        targets = cells * TARGET_GRID
-    touching = [s in TOUCH_STATES for s in states]
-    hard = [s in (PUSH, SOUND) for s in states]
-    rows = cells.astype(np.int64).tolist()
-    key = tuple((d, touching[d] + hard[d], tuple(rows[d])) for d in range(5) if states[d] != IDLE)
+        targets *= TARGET_GRID
     nonidle = np.array([s != IDLE for s in states])
-    return Configuration(targets, nonidle, np.array(touching), np.array(hard), tuple(states), key)
+    touching = np.array([s in TOUCH_STATES for s in states])
+    hard = np.array([s in (PUSH, SOUND) for s in states])
+    return Configuration(targets, nonidle, touching, hard, tuple(states), key, shape, origin * TARGET_GRID,
+                         shape_targets)
 
 
 class PassageEvaluator:
@@ -127,9 +148,9 @@ class PassageEvaluator:
         Which hand plays them (the left is mirrored).
     model : HandModel
     params : ModelParams
-    cache : dict, optional
-        Pose solutions by configuration key, to share between evaluators of the
-        same hand, model and parameters.
+    cache : PoseCache, optional
+        Pose solutions to share between evaluators of the same model and
+        parameters (either hand); by default the process's shared cache.
     """
 
     def __init__(self, touches, hand: Hand, model: HandModel, params: ModelParams, cache: dict | None = None):
@@ -141,7 +162,7 @@ class PassageEvaluator:
         self.spans = flat_pair_spans(model)
         self.groups: list[tuple[Touch, ...]] = group_members(touches)
         self.onsets = [group[0].start for group in self.groups]
-        self.cache: dict[tuple, PoseSolution] = {} if cache is None else cache
+        self.cache = shared_pose_cache(model, params) if cache is None else cache
         self.solves = 0
         self.lookups = 0
 
@@ -150,13 +171,17 @@ class PassageEvaluator:
         return HandState(groups=0, plans=(None,) * 5)
 
     def pose(self, config: Configuration) -> PoseSolution:
-        """The optimised pose for a configuration, from the cache when seen before."""
+        """The optimised pose for a configuration: its shape's pose moved to its place."""
+        return self.shape_pose(config).shifted(config.shift)
+
+    def shape_pose(self, config: Configuration) -> PoseSolution:
+        """The optimised pose of a configuration's shape, at x = 0: solved the first time the
+        shape is seen, from the cache after that."""
         self.lookups += 1
-        key = config.key
-        solution = self.cache.get(key)
+        solution = self.cache.get(config.shape)
         if solution is None:
-            solution = self.solver.solve(config.targets, config.nonidle, config.touching, config.hard)
-            self.cache[key] = solution
+            solution = self.solver.solve(config.shape_targets, config.nonidle, config.touching, config.hard)
+            self.cache.put(config.shape, solution)
             self.solves += 1
         return solution
 
@@ -239,12 +264,13 @@ class PassageEvaluator:
         touch_time = np.zeros(5)
         for t, weight in samples:
             config = configuration_at(t, plans)
-            solution = self.pose(config)
+            solution = self.shape_pose(config)
             if solution.residual > self.params.reach_tolerance:
                 return _infeasible(self._unreachable(config, solution, group))
             raw[:n] += weight * solution.terms
             touch_time[config.touching] += weight
-            wrist = solution.wrist
+            wrist = solution.wrist.copy()
+            wrist[0] += config.shift
             if last is not None and t > last[0]:
                 raw[motion] += wrist_displacement(wrist, last[1]) / max(t - last[0], 1e-3)
             last = (t, wrist, config.key)

@@ -92,24 +92,26 @@ class TouchPlan:
 
     def tip_at(self, t: float) -> np.ndarray:
         """Fingertip position (3,) at time ``t`` in a non-idle state of this touch."""
-        x, y, z = self.key_point
         state = self.state_at(t)
+        if state == IDLE:
+            raise ValueError(f"finger {self.finger} is idle at t = {t} s for touch {self.index}")
+        return np.array(self.tip_in(state, t))
+
+    def tip_in(self, state: int, t: float) -> tuple[float, float, float]:
+        """Fingertip position (m) at time ``t``, whose state ``state`` (not idle) is known."""
+        x, y, z = self.key_point
         if state == PREFLY:
             tau = (t - self.t_prefly) / (self.t_push - self.t_prefly)
-            start = np.asarray(self.start_point)
-            end = np.asarray(self.key_point)
-            point = start + tau * (end - start)
-            point[2] += 4.0 * self.arc_height * tau * (1.0 - tau)
-            return point
+            sx, sy, sz = self.start_point
+            lift = 4.0 * self.arc_height * tau * (1.0 - tau)
+            return (sx + tau * (x - sx), sy + tau * (y - sy), sz + tau * (z - sz) + lift)
         if state == PUSH:
-            return np.array([x, y, z - self.dip * (t - self.t_push) / (self.t_sound - self.t_push)])
+            return (x, y, z - self.dip * (t - self.t_push) / (self.t_sound - self.t_push))
         if state == SOUND:
-            return np.array([x, y, z - self.dip])
+            return (x, y, z - self.dip)
         if state == PULL:
-            return np.array([x, y, z - self.dip * (1.0 - (t - self.t_pull) / (self.t_postfly - self.t_pull))])
-        if state == POSTFLY:
-            return np.array([x, y, z + self.postfly_rise * (t - self.t_postfly) / (self.t_idle - self.t_postfly)])
-        raise ValueError(f"finger {self.finger} is idle at t = {t} s for touch {self.index}")
+            return (x, y, z - self.dip * (1.0 - (t - self.t_pull) / (self.t_postfly - self.t_pull)))
+        return (x, y, z + self.postfly_rise * (t - self.t_postfly) / (self.t_idle - self.t_postfly))
 
 
 def contact_point(pitch: int, finger: int, params: ModelParams, mirrored: bool) -> tuple[float, float, float]:

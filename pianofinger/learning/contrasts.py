@@ -81,10 +81,9 @@ def hand_contrasts(touches, hand: Hand, model: HandModel, params: ModelParams, *
     touches = tuple(touches)
     problem = FingeringProblem(touches, hand, model, params, respect_printed=False)  # the search's choices
     groups = problem.groups
-    cache: dict = {}
     contrasts = []
     for k in window_positions(groups, count, window):
-        placed = _placed(groups, k, k + window, context, hand, model, params, cache)
+        placed = _placed(groups, k, k + window, context, hand, model, params)
         if placed is None:
             continue
         evaluator, state, human, at = placed
@@ -109,7 +108,6 @@ def run_contrasts(touches, hand: Hand, model: HandModel, params: ModelParams, se
     found = [tuple(finger_of[t.index] for t in g) for g in groups]
     human = [_human_fingers(g) for g in groups]
     differs = [h is not None and None not in f and f != h for h, f in zip(human, found)]
-    cache: dict = {}
     contrasts = []
     k = 0
     while k < len(groups):
@@ -119,7 +117,7 @@ def run_contrasts(touches, hand: Hand, model: HandModel, params: ModelParams, se
         end = k
         while end + 1 < len(groups) and differs[end + 1]:
             end += 1
-        placed = _placed(groups, k, end + after, context, hand, model, params, cache)
+        placed = _placed(groups, k, end + after, context, hand, model, params)
         if placed is not None:
             evaluator, state, window_human, at = placed
             tail = window_human[at + end - k + 1:]
@@ -131,7 +129,7 @@ def run_contrasts(touches, hand: Hand, model: HandModel, params: ModelParams, se
     return contrasts
 
 
-def _placed(groups, k: int, last: int, context: int, hand, model, params, cache):
+def _placed(groups, k: int, last: int, context: int, hand, model, params):
     """The human fingering played up to group ``k`` in a window of the groups from ``context``
     before ``k`` to ``last``: (evaluator, state, human fingers of the window, k's place in
     it), or None if the human fingering is missing or infeasible there."""
@@ -139,7 +137,7 @@ def _placed(groups, k: int, last: int, context: int, hand, model, params, cache)
     while first < k and _human_fingers(groups[first]) is None:
         first += 1
     part = [t for g in groups[first:last + 1] for t in g]
-    evaluator = PassageEvaluator(part, hand, model, params, cache)
+    evaluator = PassageEvaluator(part, hand, model, params)
     human = [_human_fingers(g) for g in evaluator.groups]
     at = k - first
     if None in human[:at + 1]:

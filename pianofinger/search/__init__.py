@@ -156,13 +156,12 @@ def find_hand_fingering(touches, hand: Hand, model: HandModel, params: ModelPara
             skipped.add(k)
             warnings.append(_unplayable(group, f"{len(group)} notes at once in one hand"))
     counts = SearchCounts()
-    poses: dict = {}  # pose solutions, kept when a search is rerun without an unplayable passage
     work = [0, 0]  # pose solves and lookups over all attempts
     while True:
         kept = [played[t.index] for k, g in enumerate(groups) if k not in skipped for t in g]
         if not kept:
             return _hand_result(hand, touches, {}, {}, 0.0, warnings, (), counts, work, began)
-        evaluator = PassageEvaluator(kept, hand, model, params, cache=poses)
+        evaluator = PassageEvaluator(kept, hand, model, params)
         problem = FingeringProblem(kept, hand, model, params, heuristic_weight, respect_printed, evaluator)
         empty = [k for k, options in enumerate(problem._actions) if not options]
         if empty:

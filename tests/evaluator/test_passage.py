@@ -287,28 +287,11 @@ def symmetric_costs(right, fs):
     return costs
 
 
-def test_symmetric_passages_agree_in_everything_but_noise():
-    # all six versions of each passage are feasible and agree to within a factor 2
+def test_cost_is_invariant_under_octave_transposition_and_mirroring():
+    # an exact symmetry of the keyboard and of G, kept exactly: every configuration's pose
+    # is solved with its first target at x = 0 and moved to its place (passage.py)
     for right, fs in SYMMETRIC_PASSAGES:
         evaluations = symmetric_costs(right, fs)
         assert all(e.feasible for e in evaluations)
         costs = [e.cost for e in evaluations]
-        assert max(costs) < 2 * min(costs), (right, fs, costs)
-
-
-@pytest.mark.xfail(
-    strict=True,
-    raises=AssertionError,
-    reason="model limitation: transposing by an octave or mirroring into the left hand about D4 is an exact "
-    "symmetry of the keyboard and of G, but Powell's local search on a multimodal G turns float rounding into "
-    "slightly different minima, which the hand-motion term (wrist displacement^2 / dt between sampled instants "
-    "as little as 20 ms apart) amplifies: over the six versions of each passage the cost spreads by 1.81 % "
-    "on the one with black keys and by less than 0.005 % on the other four; 5-48 % before the fingers' IK "
-    "was solved in closed form",
-)
-def test_cost_is_invariant_under_octave_transposition_and_mirroring():
-    spreads = {}
-    for right, fs in SYMMETRIC_PASSAGES:
-        costs = [e.cost for e in symmetric_costs(right, fs)]
-        spreads[fs] = round(max(costs) / min(costs) - 1.0, 4)
-    assert max(spreads.values()) < 0.01, spreads
+        assert max(costs) == pytest.approx(min(costs), rel=1e-9), (right, fs, costs)

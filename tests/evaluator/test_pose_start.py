@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from pianofinger.evaluator.objective import pose_terms
 from pianofinger.evaluator.params import DEFAULT_PARAMS
 from pianofinger.evaluator.passage import PassageEvaluator, configuration_at
 from pianofinger.hand import hand_model
@@ -39,3 +40,18 @@ def test_solve_is_never_worse_than_the_level_start_and_rescues_the_thumb_passing
             rescued += 1
             assert np.abs(solved.wrist[3]) > 0.05  # the hand turned to let the thumb under
     assert rescued >= 1
+
+
+def test_pose_terms_do_not_depend_on_where_along_the_keyboard_the_hand_is():
+    # what lets the evaluator solve every configuration at x = 0 and move the pose
+    solver, configs = thumb_under_configurations()
+    for c in configs:
+        solution = solver.solve(c.shape_targets, c.nonidle, c.touching, c.hard)
+        for dx in (c.shift, 0.3187, -0.25):
+            moved = solution.shifted(dx)
+            targets = c.shape_targets.copy()
+            targets[c.nonidle, 0] += dx
+            args = solver.reduced_problem(moved.variables, targets, c.nonidle, c.touching, c.hard)[0]
+            terms, _, residuals, points = pose_terms(moved.variables, args)
+            np.testing.assert_allclose(terms, solution.terms, rtol=1e-9, atol=1e-12)
+            np.testing.assert_allclose(points, moved.points, atol=1e-12)

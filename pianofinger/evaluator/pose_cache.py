@@ -1,0 +1,57 @@
+"""Pose solutions kept for the life of a process, by configuration shape.
+
+A pose depends only on the hand model, the parameters and the configuration's
+shape (:class:`~pianofinger.evaluator.passage.Configuration`), and every solve
+starts from the same relaxed hand, so a solution can be reused wherever and
+whenever the shape recurs: in the other hand (which plays the mirrored
+keyboard), in the next score of a batch, in the next search of a session.
+Reuse changes no result, only the time.
+"""
+
+from __future__ import annotations
+
+from pianofinger.evaluator.params import ModelParams
+from pianofinger.evaluator.pose import PoseSolution
+from pianofinger.hand import HandModel
+
+#: Most solutions one cache keeps: about 2.5 kB each, so about 250 MB at the limit.
+DEFAULT_LIMIT = 100_000
+
+
+class PoseCache:
+    """Pose solutions at x = 0 by configuration shape; when full, the older half is dropped."""
+
+    def __init__(self, limit: int = DEFAULT_LIMIT):
+        self.limit = limit
+        self._solutions: dict[tuple, PoseSolution] = {}
+
+    def __len__(self) -> int:
+        return len(self._solutions)
+
+    def get(self, shape: tuple) -> PoseSolution | None:
+        """The solution stored for ``shape``, or None."""
+        return self._solutions.get(shape)
+
+    def put(self, shape: tuple, solution: PoseSolution) -> None:
+        """Store ``solution`` for ``shape``."""
+        if len(self._solutions) >= self.limit:
+            kept = list(self._solutions.items())[len(self._solutions) // 2:]
+            self._solutions = dict(kept)
+        self._solutions[shape] = solution
+
+
+_shared: tuple[tuple, PoseCache] | None = None
+
+
+def _fingerprint(model: HandModel, params: ModelParams) -> tuple:
+    arrays = (model.segments, model.bases, model.base_rotations, model.limits, model.couplings)
+    return (model.length, *(a.tobytes() for a in arrays), repr(params))
+
+
+def shared_pose_cache(model: HandModel, params: ModelParams) -> PoseCache:
+    """This process's cache for ``model`` and ``params``; one for other ones replaces it."""
+    global _shared
+    fingerprint = _fingerprint(model, params)
+    if _shared is None or _shared[0] != fingerprint:
+        _shared = (fingerprint, PoseCache())
+    return _shared[1]

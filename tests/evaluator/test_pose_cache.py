@@ -1,0 +1,27 @@
+"""The process-wide cache of pose solutions."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+from pianofinger.evaluator.params import DEFAULT_PARAMS
+from pianofinger.evaluator.pose_cache import PoseCache, shared_pose_cache
+from pianofinger.hand import hand_model
+
+
+def test_a_full_cache_drops_its_older_half():
+    cache = PoseCache(limit=4)
+    for i in range(4):
+        cache.put((i,), f"pose {i}")
+    cache.put((4,), "pose 4")
+    assert len(cache) == 3
+    assert cache.get((0,)) is None and cache.get((1,)) is None
+    assert [cache.get((i,)) for i in (2, 3, 4)] == ["pose 2", "pose 3", "pose 4"]
+
+
+def test_one_shared_cache_per_hand_model_and_parameters():
+    cache = shared_pose_cache(hand_model("M"), DEFAULT_PARAMS)
+    assert shared_pose_cache(hand_model("M"), replace(DEFAULT_PARAMS)) is cache  # equal, not identical
+    other = shared_pose_cache(hand_model("M"), replace(DEFAULT_PARAMS, tip_speed=0.5))
+    assert other is not cache
+    assert shared_pose_cache(hand_model("L"), replace(DEFAULT_PARAMS, tip_speed=0.5)) is not other
