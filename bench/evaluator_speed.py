@@ -1,5 +1,6 @@
-"""Speed of the kinematic evaluator: segment evaluations per second, and a 100-touch passage
-end to end, both on the demo minuet's right hand (not a test; results go to docs/benchmarks.md).
+"""Speed of the kinematic evaluator: segment evaluations per second from a cold pose cache and a
+100-touch passage end to end, both on the demo minuet's right hand, and segment evaluations per
+second inside a whole search of the k545 exposition (not a test; results go to docs/benchmarks.md).
 
     python bench/evaluator_speed.py [--profile]
 """
@@ -18,7 +19,9 @@ from pianofinger import load_piece
 from pianofinger.evaluator import evaluate_fingering
 from pianofinger.evaluator.params import DEFAULT_PARAMS
 from pianofinger.evaluator.passage import PassageEvaluator
+from pianofinger.evaluator.pose_cache import PoseCache, reset_shared_pose_cache
 from pianofinger.hand import hand_model
+from pianofinger.search import find_fingering
 from pianofinger.touches import Hand, check_touches
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -26,8 +29,9 @@ SCORE = ROOT / "fixtures" / "demo_minuet.musicxml"
 
 
 def segment_evaluations(touches, groups: int) -> tuple[int, float, PassageEvaluator]:
-    """Extend the cheapest state by every finger, group after group (what a search does)."""
-    evaluator = PassageEvaluator(touches, Hand.RIGHT, hand_model("M"), DEFAULT_PARAMS)
+    """Extend the cheapest state by every finger, group after group (what a search does), from a
+    cold pose cache."""
+    evaluator = PassageEvaluator(touches, Hand.RIGHT, hand_model("M"), DEFAULT_PARAMS, cache=PoseCache())
     state = evaluator.start()
     count = 0
     began = time.perf_counter()
@@ -37,6 +41,26 @@ def segment_evaluations(touches, groups: int) -> tuple[int, float, PassageEvalua
         count += len(steps)
         state = min((s for s in steps if s.state is not None), key=lambda s: s.cost).state
     return count, time.perf_counter() - began, evaluator
+
+
+def search_segment_rate(piece) -> tuple[int, float]:
+    """Segment evaluations (``PassageEvaluator.extend`` calls) and seconds of a whole search of
+    both hands of ``piece`` in one process, from a cold pose cache."""
+    calls = [0]
+    extend = PassageEvaluator.extend
+
+    def counted(self, state, fingers):
+        calls[0] += 1
+        return extend(self, state, fingers)
+
+    reset_shared_pose_cache()
+    PassageEvaluator.extend = counted
+    try:
+        began = time.perf_counter()
+        find_fingering(piece, respect_printed=False, jobs=1)
+        return calls[0], time.perf_counter() - began
+    finally:
+        PassageEvaluator.extend = extend
 
 
 def greedy_fingering(touches, evaluator: PassageEvaluator) -> list[int]:
@@ -74,7 +98,9 @@ def main() -> None:
     print(f"segment evaluations: {count} in {seconds:.2f} s = {count / seconds:.0f}/s "
           f"(pose solves {evaluator.solves}, lookups {evaluator.lookups})")
     passage = first_touches(repeated(touches), 100)
-    fingers = greedy_fingering(passage, PassageEvaluator(passage, Hand.RIGHT, hand_model("M"), DEFAULT_PARAMS))
+    fingers = greedy_fingering(passage, PassageEvaluator(passage, Hand.RIGHT, hand_model("M"), DEFAULT_PARAMS,
+                                                         cache=PoseCache()))
+    reset_shared_pose_cache()  # the cache evaluate_fingering uses
     began = time.perf_counter()
     if args.profile:
         profiler = cProfile.Profile()
@@ -86,6 +112,12 @@ def main() -> None:
         pstats.Stats(profiler).sort_stats("tottime").print_stats(8)
     print(f"passage of {len(passage)} touches end to end: {seconds:.2f} s, cost {result.cost:.2f}, "
           f"pose solves {result.solves} of {result.lookups} lookups")
+    from music21 import corpus
+
+    k545 = load_piece(Path(str(corpus.getWork("mozart/k545/movement1_exposition"))))
+    count, seconds = search_segment_rate(k545)
+    print(f"inside a search of the k545 exposition ({k545.note_count} notes): {count} segment evaluations "
+          f"in {seconds:.1f} s = {count / seconds:.0f}/s")
 
 
 if __name__ == "__main__":

@@ -37,7 +37,7 @@ def recorded_configurations() -> tuple[list, PoseSolver]:
     solve = passage.PassageEvaluator.pose
 
     def record(self, config):
-        seen.setdefault(config.key, config)
+        seen.setdefault(config.shape, config)
         return solve(self, config)
 
     passage.PassageEvaluator.pose = record

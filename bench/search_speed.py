@@ -19,6 +19,7 @@ import time
 from pathlib import Path
 
 from pianofinger import annotate_file, load_piece
+from pianofinger.evaluator.pose_cache import reset_shared_pose_cache
 from pianofinger.search import find_fingering
 from pianofinger.touches import check_touches, make_piece
 
@@ -38,7 +39,8 @@ def corpus_path(work: str) -> Path:
 
 
 def time_pianofinger(path: Path, out_dir: Path, jobs: int = 1) -> dict:
-    """Annotate ``path`` with pianofinger; seconds and search statistics."""
+    """Annotate ``path`` with pianofinger from a cold pose cache; seconds and search statistics."""
+    reset_shared_pose_cache()
     began = time.perf_counter()
     result = annotate_file(path, out_dir / f"{path.stem}.pf{'.txt' if path.suffix == '.txt' else '.musicxml'}",
                            respect_printed=path.suffix != ".txt", jobs=jobs)
@@ -69,6 +71,7 @@ def growth(path: Path, shares=(0.25, 0.5, 1.0)) -> list[tuple[float, int, float]
     for share in shares:
         touches = [t for t in piece.right + piece.left if t.start < share * length]
         part = make_piece(check_touches(touches), path, piece.format)
+        reset_shared_pose_cache()
         began = time.perf_counter()
         find_fingering(part, respect_printed=False)
         rows.append((share, part.note_count, time.perf_counter() - began))

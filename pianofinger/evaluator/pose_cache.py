@@ -55,3 +55,9 @@ def shared_pose_cache(model: HandModel, params: ModelParams) -> PoseCache:
     if _shared is None or _shared[0] != fingerprint:
         _shared = (fingerprint, PoseCache())
     return _shared[1]
+
+
+def reset_shared_pose_cache() -> None:
+    """Forget this process's solutions (to time solves from a cold cache)."""
+    global _shared
+    _shared = None

@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import replace
 
 from pianofinger.evaluator.params import DEFAULT_PARAMS
-from pianofinger.evaluator.pose_cache import PoseCache, shared_pose_cache
+from pianofinger.evaluator.pose_cache import PoseCache, reset_shared_pose_cache, shared_pose_cache
 from pianofinger.hand import hand_model
 
 
@@ -25,3 +25,9 @@ def test_one_shared_cache_per_hand_model_and_parameters():
     other = shared_pose_cache(hand_model("M"), replace(DEFAULT_PARAMS, tip_speed=0.5))
     assert other is not cache
     assert shared_pose_cache(hand_model("L"), replace(DEFAULT_PARAMS, tip_speed=0.5)) is not other
+
+
+def test_reset_forgets_the_shared_cache():
+    cache = shared_pose_cache(hand_model("M"), DEFAULT_PARAMS)
+    reset_shared_pose_cache()
+    assert shared_pose_cache(hand_model("M"), DEFAULT_PARAMS) is not cache
