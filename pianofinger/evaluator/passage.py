@@ -30,7 +30,7 @@ from pianofinger.evaluator.costs import COST_TERMS, N_POSE_TERMS
 from pianofinger.evaluator.objective import wrist_displacement
 from pianofinger.evaluator.params import ModelParams
 from pianofinger.evaluator.pose import PoseSolution, PoseSolver
-from pianofinger.evaluator.pose_cache import shared_pose_cache
+from pianofinger.evaluator.pose_cache import PoseCache, shared_pose_cache
 from pianofinger.evaluator.spans import flat_pair_spans, overspread_pair
 from pianofinger.evaluator.states import IDLE, PUSH, SOUND, TOUCH_STATES, InfeasibleTouch, TouchPlan, plan_touch
 from pianofinger.hand import HandModel
@@ -153,7 +153,7 @@ class PassageEvaluator:
         parameters (either hand); by default the process's shared cache.
     """
 
-    def __init__(self, touches, hand: Hand, model: HandModel, params: ModelParams, cache: dict | None = None):
+    def __init__(self, touches, hand: Hand, model: HandModel, params: ModelParams, cache: PoseCache | None = None):
         self.hand = hand
         self.mirrored = hand is Hand.LEFT
         self.params = params

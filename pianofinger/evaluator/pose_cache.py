@@ -14,7 +14,8 @@ from pianofinger.evaluator.params import ModelParams
 from pianofinger.evaluator.pose import PoseSolution
 from pianofinger.hand import HandModel
 
-#: Most solutions one cache keeps: about 2.5 kB each, so about 250 MB at the limit.
+#: Most solutions one cache keeps: about 3 kB each (measured on a search of k545), so about
+#: 300 MB at the limit.
 DEFAULT_LIMIT = 100_000
 
 

@@ -52,6 +52,6 @@ def test_pose_terms_do_not_depend_on_where_along_the_keyboard_the_hand_is():
             targets = c.shape_targets.copy()
             targets[c.nonidle, 0] += dx
             args = solver.reduced_problem(moved.variables, targets, c.nonidle, c.touching, c.hard)[0]
-            terms, _, residuals, points = pose_terms(moved.variables, args)
+            terms, _, _, points = pose_terms(moved.variables, args)
             np.testing.assert_allclose(terms, solution.terms, rtol=1e-9, atol=1e-12)
             np.testing.assert_allclose(points, moved.points, atol=1e-12)
