@@ -157,6 +157,7 @@ def find_hand_fingering(touches, hand: Hand, model: HandModel, params: ModelPara
             warnings.append(_unplayable(group, f"{len(group)} notes at once in one hand"))
     counts = SearchCounts()
     work = [0, 0]  # pose solves and lookups over all attempts
+    left_out = None  # (group left out last, its warning, the group before it)
     while True:
         kept = [played[t.index] for k, g in enumerate(groups) if k not in skipped for t in g]
         if not kept:
@@ -180,15 +181,25 @@ def find_hand_fingering(touches, hand: Hand, model: HandModel, params: ModelPara
             if failed is None or len(skipped) >= max(MAX_UNPLAYABLE, len(groups) // 10):
                 raise NoFingeringError(f"{hand.value} hand: {err}") from None
             group = problem.groups[min(failed, len(problem.groups) - 1)]
+            before = _original_group(groups, problem.groups[failed - 1]) if 0 < failed < len(problem.groups) else None
             held = _held_over(kept, group)
             if held:
                 # a note held on while the hand must go elsewhere: let it go (the pedal holds it)
                 for touch in held:
                     played[touch.index] = replace(touch, end=max(group[0].start, touch.start + MIN_HOLD_S))
                 warnings.append(_released(held, group))
+            elif left_out is not None and before is not None and before == left_out[2]:
+                # the search died again right after the same group: that group, not the ones
+                # after it, is what the hand cannot play; put back the one left out in vain
+                skipped.discard(left_out[0])
+                warnings.remove(left_out[1])
+                skipped.add(before)
+                warnings.append(_unplayable(groups[before], f"the hand cannot play on from it ({err})"))
+                left_out = None
             else:
-                skipped.add(_original_group(groups, group))
-                warnings.append(_unplayable(group, str(err)))
+                left_out = (_original_group(groups, group), _unplayable(group, str(err)), before)
+                skipped.add(left_out[0])
+                warnings.append(left_out[1])
             continue
         if progress is not None:
             progress(len(groups), len(groups))

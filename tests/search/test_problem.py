@@ -138,3 +138,29 @@ def test_flat_pair_spans_reach_an_octave_with_thumb_and_little_finger():
     assert np.allclose(spans, spans.T)
     assert spans[0, 4] > 0.1645  # an octave between key centres
     assert spans[3, 4] < spans[0, 4]
+
+
+def test_a_group_the_hand_cannot_play_on_from_is_left_out_not_the_groups_after_it(monkeypatch):
+    # the search stands in for one whose frontier dies right after the chord C4-E4-G4 (the
+    # hand can play it but nothing after it): leaving out the next note does not help, so
+    # that note is put back and the chord is left out instead
+    import pianofinger.search as search
+    from pianofinger.errors import NoFingeringError
+
+    real = search.best_first
+
+    def dies_after_the_chord(problem, **options):
+        starts = [group[0].start for group in problem.groups]
+        if 0.5 in starts:
+            problem._reasons[starts.index(0.5) + 1] = "stand-in reason"
+            raise NoFingeringError("frontier died")
+        return real(problem, **options)
+
+    monkeypatch.setattr(search, "best_first", dies_after_the_chord)
+    notes = [((60,), 0.0), ((60, 64, 67), 0.5), ((62,), 1.0), ((64,), 1.5), ((65,), 2.0)]
+    touches = check_touches([Touch(0, p, t, t + 0.5, 0.6, 1.0, Hand.RIGHT) for ps, t in notes for p in ps])
+    result = find_hand_fingering(touches, Hand.RIGHT, hand_model("M"), DEFAULT_PARAMS)
+    fingered = {t.pitch if t.start != 0.5 else "chord": f for t, f in zip(result.touches, result.fingers)}
+    assert [f for t, f in zip(result.touches, result.fingers) if t.start == 0.5] == [None, None, None]
+    assert all(f is not None for t, f in zip(result.touches, result.fingers) if t.start != 0.5), fingered
+    assert len(result.warnings) == 1 and "C4-E4-G4 left unfingered" in result.warnings[0]
