@@ -34,17 +34,17 @@ from pianofinger.evaluator.pose import RESTART_AZIMUTHS, PoseSolver  # noqa: E40
 def recorded_configurations() -> tuple[list, PoseSolver]:
     """The distinct configurations whose poses the segment-evaluation run solves."""
     seen = {}
-    solve = passage.PassageEvaluator.pose
+    solve = passage.PassageEvaluator.shape_pose
 
     def record(self, config):
         seen.setdefault(config.shape, config)
         return solve(self, config)
 
-    passage.PassageEvaluator.pose = record
+    passage.PassageEvaluator.shape_pose = record
     try:
         _, _, evaluator = segment_evaluations(load_piece(SCORE).right, 20)
     finally:
-        passage.PassageEvaluator.pose = solve
+        passage.PassageEvaluator.shape_pose = solve
     return list(seen.values()), evaluator.solver
 
 
@@ -55,14 +55,14 @@ def main() -> None:
     off_path = 0
     for c in configs:
         nonidle, touching, hard = c.nonidle, c.touching, c.hard
-        default = solver.solve(c.targets, nonidle, touching, hard)
+        default = solver.solve(c.shape_targets, nonidle, touching, hard)
         if default.residual > tolerance:
             continue
         off_path += default.residuals[nonidle].max(initial=0.0) > tolerance
         anchored = hard if hard.any() else nonidle
-        starts = [solver.start_guess(c.targets, anchored, az) for az in (0.0,) + RESTART_AZIMUTHS]
-        fitted = solver.start_guess(c.targets, nonidle, solver.fitted_azimuth(c.targets, nonidle))
-        solutions = [solver.solve(c.targets, nonidle, touching, hard, start=s) for s in starts + [fitted]]
+        starts = [solver.start_guess(c.shape_targets, anchored, az) for az in (0.0,) + RESTART_AZIMUTHS]
+        fitted = solver.start_guess(c.shape_targets, nonidle, solver.fitted_azimuth(c.shape_targets, nonidle))
+        solutions = [solver.solve(c.shape_targets, nonidle, touching, hard, start=s) for s in starts + [fitted]]
         reached = [s.cost for s in solutions if s.residual <= tolerance]
         best = min(reached + [default.cost])
         ratios["default"].append(default.cost / best)

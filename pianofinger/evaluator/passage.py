@@ -170,10 +170,6 @@ class PassageEvaluator:
         """The hand before its first touch."""
         return HandState(groups=0, plans=(None,) * 5)
 
-    def pose(self, config: Configuration) -> PoseSolution:
-        """The optimised pose for a configuration: its shape's pose moved to its place."""
-        return self.shape_pose(config).shifted(config.shift)
-
     def shape_pose(self, config: Configuration) -> PoseSolution:
         """The optimised pose of a configuration's shape, at x = 0: solved the first time the
         shape is seen, from the cache after that."""
@@ -270,7 +266,7 @@ class PassageEvaluator:
             raw[:n] += weight * solution.terms
             touch_time[config.touching] += weight
             wrist = solution.wrist.copy()
-            wrist[0] += config.shift
+            wrist[0] += config.shift  # the shape's pose moved to the configuration's place
             if last is not None and t > last[0]:
                 raw[motion] += wrist_displacement(wrist, last[1]) / max(t - last[0], 1e-3)
             last = (t, wrist, config.key)

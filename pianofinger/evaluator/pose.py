@@ -13,7 +13,7 @@ mirrored keyboard (see :mod:`pianofinger.evaluator.passage`).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -63,21 +63,6 @@ class PoseSolution:
     converged: bool
     evaluations: int
     variables: np.ndarray
-
-    def shifted(self, dx: float) -> PoseSolution:
-        """The same pose with the hand moved ``dx`` metres along the keyboard.
-
-        G has no term that depends on where along the keyboard the hand is (the
-        keys' heights and setbacks repeat, the wrist's box is centred on the
-        targets), so a configuration moved along x is solved by this pose moved.
-        """
-        if dx == 0.0:
-            return self
-        wrist, points, variables = self.wrist.copy(), self.points.copy(), self.variables.copy()
-        wrist[0] += dx
-        points[..., 0] += dx
-        variables[0] += dx
-        return replace(self, wrist=wrist, points=points, variables=variables)
 
 
 #: Azimuths (rad) of the extra starts tried when a relaxed level hand cannot reach the targets.

@@ -48,10 +48,12 @@ def test_pose_terms_do_not_depend_on_where_along_the_keyboard_the_hand_is():
     for c in configs:
         solution = solver.solve(c.shape_targets, c.nonidle, c.touching, c.hard)
         for dx in (c.shift, 0.3187, -0.25):
-            moved = solution.shifted(dx)
+            variables, moved_points = solution.variables.copy(), solution.points.copy()
+            variables[0] += dx
+            moved_points[..., 0] += dx
             targets = c.shape_targets.copy()
             targets[c.nonidle, 0] += dx
-            args = solver.reduced_problem(moved.variables, targets, c.nonidle, c.touching, c.hard)[0]
-            terms, _, _, points = pose_terms(moved.variables, args)
+            args = solver.reduced_problem(variables, targets, c.nonidle, c.touching, c.hard)[0]
+            terms, _, _, points = pose_terms(variables, args)
             np.testing.assert_allclose(terms, solution.terms, rtol=1e-9, atol=1e-12)
-            np.testing.assert_allclose(points, moved.points, atol=1e-12)
+            np.testing.assert_allclose(points, moved_points, atol=1e-12)
