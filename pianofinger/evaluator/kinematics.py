@@ -24,6 +24,9 @@ from pianofinger.hand import HandModel
 IK_TOLERANCE = 1e-6
 #: Newton-Raphson iterations before the inverse kinematics gives up.
 IK_MAX_ITERATIONS = 20
+#: A Newton solve that ends closer than this (m) but not on its target stopped in a local
+#: minimum near a joint limit and is tried once more from the straight digit.
+IK_NEAR_MISS = 0.02
 
 _jit = numba.njit(cache=True, fastmath=False)
 
@@ -321,12 +324,14 @@ def _finger_ik_into(origin, frame, segments, couplings, limits, target, q, point
 
 
 @_jit
-def ik_into(origin, frame, segments, couplings, thumb, limits, target, q0, q, points, frames, jac, work):
+def ik_into(origin, frame, segments, couplings, thumb, limits, target, q0, q, points, frames, jac, work, retry):
     """Inverse kinematics of one digit in place (see :func:`solve_digit_ik`).
 
     Fingers 2-5 are solved in closed form (:func:`_finger_ik_into`) unless their
     MCP flexion would leave its limits; the thumb, whose MCP abduction is tied
-    to its CMC abduction, and those cases by Newton-Raphson from ``q0``.
+    to its CMC abduction, and those cases by Newton-Raphson from ``q0``; with
+    ``retry``, once more from the straight digit when that stops within
+    :data:`IK_NEAR_MISS` of the target without reaching it.
     Writes the posture into ``q`` (3,) and the joint points into ``points``
     (4, 3); ``frames`` (6, 3, 3), ``jac`` (3, 3) and ``work`` (6, 3) are
     scratch.  Returns the remaining distance to the target (m).
@@ -335,7 +340,21 @@ def ik_into(origin, frame, segments, couplings, thumb, limits, target, q0, q, po
             _finger_ik_into(origin, frame, segments, couplings, limits, target, q, points, frames):
         return np.sqrt((target[0] - points[3, 0]) ** 2 + (target[1] - points[3, 1]) ** 2 +
                        (target[2] - points[3, 2]) ** 2)
-    return _newton_ik_into(origin, frame, segments, couplings, thumb, limits, target, q0, q, points, frames, jac, work)
+    residual = _newton_ik_into(origin, frame, segments, couplings, thumb, limits, target, q0, q, points, frames, jac,
+                               work)
+    if not retry or residual < IK_TOLERANCE or residual > IK_NEAR_MISS:
+        return residual
+    # stopped near the target at a joint limit (the box makes local minima): once more from the
+    # straight digit (zero clipped into the limits), keeping the better answer
+    first = q.copy()
+    straight = np.minimum(np.maximum(np.zeros(3), limits[:, 0]), limits[:, 1])
+    again = _newton_ik_into(origin, frame, segments, couplings, thumb, limits, target, straight, q, points, frames,
+                            jac, work)
+    if again < residual:
+        return again
+    q[:] = first
+    chain(origin, frame, segments, couplings, thumb, q, points, frames)
+    return residual
 
 
 @_jit
@@ -366,7 +385,7 @@ def solve_digit_ik(wrist, rotation, base, base_rotation, segments, couplings, th
     points = np.empty((4, 3))
     frames = np.empty((6, 3, 3))
     residual = ik_into(origin, frame, segments, couplings, thumb, limits, target, q0, q, points, frames,
-                       np.empty((3, 3)), np.empty((6, 3)))
+                       np.empty((3, 3)), np.empty((6, 3)), True)
     return q, residual, points, frames[5][:, 1].copy()
 
 

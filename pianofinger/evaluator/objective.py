@@ -50,7 +50,7 @@ def _posture(z, args):
     time, so G is a pure function of z.  All scratch space is allocated once
     per call: at a few microseconds per call, allocation would dominate.
     """
-    (_, _, bases, rotations, segments, couplings, limits, nonidle, _, _, targets, q_start, _, _, _, _, _, _, _, _) = args
+    (_, _, bases, rotations, segments, couplings, limits, nonidle, _, hard, targets, q_start, _, _, _, _, _, _, _, _) = args
     wrist = z[:6]
     rotation = np.empty((3, 3))
     rotation_into(wrist, rotation)
@@ -67,8 +67,9 @@ def _posture(z, args):
         thumb = d == 0
         base_into(wrist, rotation, bases[d], rotations[d], origin, frame)
         if nonidle[d]:
+            # a fingertip that must be on its key is retried from a second start when it misses
             residuals[d] = ik_into(origin, frame, segments[d], couplings, thumb, limits[d], targets[d], q_start[d],
-                                   postures[d], points[d], frames, jac, work)
+                                   postures[d], points[d], frames, jac, work, hard[d])
         else:
             first = 9 if thumb else 6
             for k in range(3):

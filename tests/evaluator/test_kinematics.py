@@ -201,14 +201,6 @@ def test_ik_round_trip_from_a_warm_start_inside_the_limits():
     assert not failures, failures
 
 
-@pytest.mark.xfail(
-    strict=True,
-    raises=AssertionError,
-    reason="model limitation: with postures anywhere in the limits and a start on a limit, "
-    "Newton-Raphson with an active set can stop at a vertex of the box: seed 7, 1000 warm starts "
-    "(<= 5 deg) per digit, 1 of 5000 fails, a thumb at (-18.0, 44.9, 0.9) deg (two joints near a "
-    "limit, MCP nearly straight, Jacobian nearly singular) ends 16.7 mm off",
-)
 def test_ik_round_trip_from_a_warm_start_anywhere_within_the_limits():
     start = warm_start(5.0)
     failures = []
@@ -218,13 +210,6 @@ def test_ik_round_trip_from_a_warm_start_anywhere_within_the_limits():
     assert not failures, failures
 
 
-@pytest.mark.xfail(
-    strict=True,
-    raises=AssertionError,
-    reason="model limitation: Newton-Raphson from the neutral thumb (-6.1, 0.6, 13.9 deg) is local; "
-    "1 of 200 random reachable thumb targets (seed 5) is missed, by 0.42 mm at (25.2, -11.6, -7.5) deg, "
-    "with CMC flexion near its -20 deg limit",
-)
 def test_ik_round_trip_thumb_from_neutral():
     rng = np.random.default_rng(5)
     failures = round_trip_failures(rng, [0], 200, lambda rng, q, d: None)
@@ -284,3 +269,14 @@ def test_unreachable_targets_report_their_distance():
         # the tip can be no nearer than the target's distance beyond the digit's full length
         assert residual >= np.linalg.norm(target - base) - reach - 1e-9
         assert residual > 1e-3
+
+
+@settings(max_examples=300, derandomize=True, deadline=None)
+@given(st.tuples(unit, unit, unit), st.tuples(*[unit] * 6))
+def test_thumb_ik_reaches_every_reachable_target_from_the_neutral_posture(fractions, wrist_values):
+    # Newton-Raphson, with its second start from the straight thumb when it stops near a limit
+    wrist = wrist_from(wrist_values)
+    target = digit_chain(MODEL, 0, posture_from(0, fractions), wrist)[-1]
+    q, residual = joint_angles_from_target(MODEL, 0, wrist, target)
+    assert residual < ROUND_TRIP
+    assert np.all(q >= LOWER[0]) and np.all(q <= UPPER[0])

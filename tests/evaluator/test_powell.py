@@ -85,14 +85,6 @@ def comparison_table() -> tuple[list[str], str]:
     return worse, "\n".join(rows)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    raises=AssertionError,
-    reason="model limitation: since the relaxed posture puts the fingertips on one plane, ours stops more than "
-    "2 % above scipy's cost on 8 of 14 configurations (2 on C4 and 4 on F4 +62 %, five fingers C4-G4 +35 %, "
-    "index on C4 +29 %, fifth C4 G4 +26 %), with 2-6 times fewer evaluations, and far below it on 4; at "
-    "index on C4 it stops at a saddle: G rises along every unknown but falls on the line to scipy's minimum",
-)
 def test_reaches_scipy_powell_cost_on_most_configurations():
     worse, text = comparison_table()
     assert len(worse) <= len(CASES) // 2, "\n" + text
