@@ -10,7 +10,7 @@ the annotator's hand:
   step of 1-2 semitones, 3-4, 5-7, wider);
 - the thumb on a black key, in the estimate and in the annotators' fingerings.
 
-    python bench/pig_errors.py ../shared/data/pig pig-estimates
+    python bench/pig_errors.py ../shared/data/pig pig-estimates [--pieces 35,45,...]
 """
 
 from __future__ import annotations
@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from pianofinger.benchmark import TEST_PIECES, annotator_files, estimate_file, fingering_folder
+from pianofinger.benchmark import TEST_PIECES, annotator_files, estimate_file, fingering_folder, parse_pieces
 from pianofinger.metrics import read_fingers
 from pianofinger.score.pig import read_pig
 from pianofinger.timeline import group_members
@@ -52,13 +52,15 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("pig_dir", type=Path)
     parser.add_argument("estimates", type=Path)
+    parser.add_argument("--pieces", type=parse_pieces, default=list(TEST_PIECES),
+                        help="pieces to count, as for pianofinger benchmark (default: the test set 1-30)")
     args = parser.parse_args()
     folder = fingering_folder(args.pig_dir)
     usage = {"estimate": Counter(), "annotators": Counter()}
     kinds = {"single notes": [0, 0], "notes with others": [0, 0]}
     by_interval = {label: [0, 0] for *_, label in INTERVALS}
     thumb_black = {"estimate": [0, 0], "annotators": [0, 0]}
-    for piece in TEST_PIECES:
+    for piece in args.pieces:
         estimate = read_fingers(estimate_file(args.estimates, piece))
         chord, interval = note_contexts(annotator_files(folder, piece)[0])
         est = np.array(estimate.fingers)
