@@ -120,6 +120,18 @@ def model_options(func):
     return func
 
 
+def _kernels_on_disk() -> bool:
+    from pianofinger.evaluator.powell import compiled_on_disk  # numba: imported only when searching
+
+    return compiled_on_disk()
+
+
+def _kernels_compiled() -> bool:
+    from pianofinger.evaluator.powell import minimize_powell
+
+    return bool(minimize_powell.signatures)
+
+
 class Progress:
     """A one-line progress display on stderr for long searches (silent when not a terminal)."""
 
@@ -127,13 +139,20 @@ class Progress:
         self.label = label
         self.enabled = enabled
         self._shown = ""
+        #: say why the first onsets take long when the kernels are not compiled yet
+        self._compiling = enabled and not _kernels_on_disk()
 
     def __call__(self, hand, done: int, total: int) -> None:
         if not self.enabled:
             return
         text = f"{self.label}: {hand.value} hand {done}/{total} onsets"
+        if self._compiling:
+            if _kernels_compiled():
+                self._compiling = False
+            else:
+                text += " (compiling the hand model's kernels, once after an install: about 40 s)"
         if text != self._shown:
-            click.echo(f"\r{text}", err=True, nl=False)
+            click.echo(f"\r{text.ljust(len(self._shown))}", err=True, nl=False)
             self._shown = text
 
     def close(self) -> None:

@@ -214,3 +214,18 @@ def minimize_powell(args, x0, lower, upper, scales, ftol, max_iterations):
                 directions[n - 1] = moved
                 steps[n - 1] = _next_step(t)
     return x, fx, converged, nfev
+
+
+def compiled_on_disk() -> bool:
+    """Whether numba's cache on disk already holds the pose optimiser compiled.
+
+    If not, the first pose solve of the process compiles it and every kernel it
+    calls, which takes tens of seconds (once after an install).  Reads numba's
+    cache index; if numba keeps it where this cannot tell, assumes compiled.
+    """
+    import os
+
+    try:
+        return os.path.exists(minimize_powell._cache._cache_file._index_path)
+    except AttributeError:
+        return True
