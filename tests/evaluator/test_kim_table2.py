@@ -100,8 +100,8 @@ def test_the_hand_turned_round_costs_far_more():
 @pytest.mark.xfail(
     strict=True,
     raises=AssertionError,
-    reason="not reproduced: Kim ranks (13)(24)(13)(24) (2001) above (24)(35)(14)(23) (2572); ours reverses "
-    "the two (26.91 against 18.36, both above the result's 13.87)",
+    reason="not reproduced: Kim ranks (13)(24)(15)(24) (1509) and (13)(24)(13)(24) (2001) above (24)(35)(14)(23) "
+    "(2572); ours puts (24)(35)(14)(23) second (15.89 against 15.99 and 25.40, all above the result's 13.87)",
 )
 def test_piece_b_ranking_follows_kim():
     costs = [evaluate("B", f).cost for f in WRITTEN["B"]]
@@ -135,7 +135,7 @@ def test_the_search_gives_piece_b_kims_fingering():
 @pytest.mark.xfail(
     strict=True,
     raises=AssertionError,
-    reason="not reproduced: the search finds (14)(25)(13)(25), which Kim does not list, at 1.939 against 2.022 "
+    reason="not reproduced: the search finds (14)(25)(13)(25), which Kim does not list, at 1.964 against 2.036 "
     "for his (14)(25)(14)(25)",
 )
 def test_the_search_gives_piece_a_kims_fingering():

@@ -178,8 +178,8 @@ def test_evaluation_does_not_depend_on_what_ran_before():
     strict=True,
     raises=AssertionError,
     reason="model limitation: with the hand-set weights (hand_motion 100) the wrist jumps between the "
-    "independently solved poses where the thumb passes under cost the textbook 123 12345 30.6 (hand_motion "
-    "29.1) against 11.7 for 1234 1234; the learned weights rank them right (the next test)",
+    "independently solved poses where the thumb passes under cost the textbook 123 12345 45.7 (hand_motion "
+    "44.1) against 11.4 for 1234 1234; the learned weights rank them right (the next test)",
 )
 def test_textbook_c_major_fingering_is_cheapest():
     touches = line(C_MAJOR)
