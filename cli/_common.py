@@ -150,7 +150,7 @@ class Progress:
             if _kernels_compiled():
                 self._compiling = False
             else:
-                text += " (compiling the hand model's kernels, once after an install: about 40 s)"
+                text += " (compiling the hand model's kernels, once after an install: 30-40 s)"
         if text != self._shown:
             click.echo(f"\r{text.ljust(len(self._shown))}", err=True, nl=False)
             self._shown = text
