@@ -36,14 +36,15 @@ def main() -> None:
     excess = {hand: defaultdict(float) for hand in Hand}
     for piece in args.pieces:
         estimate = read_pig(estimate_file(args.estimates, piece))
+        annotators = [(path, read_pig(path)) for path in annotator_files(folder, piece)]
         for hand in Hand:
             touches = estimate.touches(hand)
             fingers = [t.finger for t in touches]
             if not touches or None in fingers:
                 continue  # the search left notes of this hand unfingered
             searched = evaluate_fingering(touches, fingers, hand=hand, params=params)
-            for annotator in annotator_files(folder, piece):
-                human = [t.finger for t in read_pig(annotator).touches(hand)]
+            for annotator, fingered in annotators:
+                human = [t.finger for t in fingered.touches(hand)]
                 if None in human or len(human) != len(fingers):
                     continue
                 theirs = evaluate_fingering(touches, human, hand=hand, params=params)

@@ -15,6 +15,8 @@ same objective is the reference the tests compare it with.
 
 from __future__ import annotations
 
+import os
+
 import numba
 import numpy as np
 
@@ -223,8 +225,6 @@ def compiled_on_disk() -> bool:
     calls, which takes tens of seconds (once after an install).  Reads numba's
     cache index; if numba keeps it where this cannot tell, assumes compiled.
     """
-    import os
-
     try:
         return os.path.exists(minimize_powell._cache._cache_file._index_path)
     except AttributeError:
