@@ -8,7 +8,10 @@ the annotator's hand:
 - the match rate of single notes and of notes struck with others (chords, dyads);
 - the match rate by the interval from the hand's previous onset (repeated key,
   step of 1-2 semitones, 3-4, 5-7, wider);
-- the thumb on a black key, in the estimate and in the annotators' fingerings.
+- the thumb on a black key, in the estimate and in the annotators' fingerings;
+- melodic steps between single notes, as (interval, fingers from the lower note to the
+  higher): the annotators' commonest pairs with how often the estimate has the same, and the
+  commonest pairs the estimate puts in their place.
 
     python bench/pig_errors.py ../shared/data/pig pig-estimates [--pieces 35,45,...]
 """
@@ -48,6 +51,23 @@ def note_contexts(path: Path) -> tuple[list[bool], list[int | None]]:
     return [chord[i] for i in ids], [interval[i] for i in ids]
 
 
+def melodic_steps(path: Path) -> list[tuple[int, int, int]]:
+    """(lower note, higher note, semitones) for every step between two single-note onsets in
+    one hand of a PIG file, the notes as indices in file order; repeated keys left out."""
+    piece = read_pig(path)
+    ids = [line.split()[0] for line in path.read_text(encoding="utf-8-sig").splitlines()
+           if line.strip() and not line.startswith("//")]
+    where = {note: i for i, note in enumerate(ids)}
+    steps = []
+    for hand in Hand:
+        groups = group_members(piece.touches(hand))
+        for before, after in zip(groups, groups[1:]):
+            if len(before) == 1 and len(after) == 1 and before[0].pitch != after[0].pitch:
+                low, high = sorted((before[0], after[0]), key=lambda t: t.pitch)
+                steps.append((where[low.source.note], where[high.source.note], high.pitch - low.pitch))
+    return steps
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("pig_dir", type=Path)
@@ -60,14 +80,25 @@ def main() -> None:
     kinds = {"single notes": [0, 0], "notes with others": [0, 0]}
     by_interval = {label: [0, 0] for *_, label in INTERVALS}
     thumb_black = {"estimate": [0, 0], "annotators": [0, 0]}
+    pairs, pairs_kept, pairs_instead = Counter(), Counter(), Counter()
     for piece in args.pieces:
         estimate = read_fingers(estimate_file(args.estimates, piece))
         chord, interval = note_contexts(annotator_files(folder, piece)[0])
+        steps = melodic_steps(annotator_files(folder, piece)[0])
         est = np.array(estimate.fingers)
         black = np.array([p % 12 in BLACK for p in estimate.pitches])
         for annotator in annotator_files(folder, piece):
             truth = np.array(read_fingers(annotator).fingers)
             same = est == truth
+            for low, high, semitones in steps:
+                if truth[low] and truth[high]:
+                    human = (semitones, abs(int(truth[low])), abs(int(truth[high])))
+                    mine = (abs(int(est[low])), abs(int(est[high])))
+                    pairs[human] += 1
+                    if mine == human[1:]:
+                        pairs_kept[human] += 1
+                    else:
+                        pairs_instead[human + mine] += 1
             for i in np.flatnonzero(truth != 0):
                 usage["estimate"][abs(int(est[i]))] += 1
                 usage["annotators"][abs(int(truth[i]))] += 1
@@ -92,6 +123,13 @@ def main() -> None:
     print("thumb on a black key (% of black-key notes):")
     for who, (hit, n) in thumb_black.items():
         print(f"  {who:<11} {100 * hit / n:5.1f} %")
+    print("melodic steps, fingers from the lower note to the higher; the annotators' commonest:")
+    for (semitones, a, b), n in pairs.most_common(12):
+        print(f"  {semitones:2d} semitones, {a}-{b}: {n:4d} pairs, the estimate the same in "
+              f"{100 * pairs_kept[(semitones, a, b)] / n:5.1f} %")
+    print("  the estimate's commonest other choice:")
+    for (semitones, a, b, c, d), n in pairs_instead.most_common(12):
+        print(f"  {semitones:2d} semitones, {a}-{b} played {c}-{d}: {n:4d} pairs")
 
 
 if __name__ == "__main__":
