@@ -27,10 +27,13 @@ from ._common import HandSize, show_progress, user_errors, warnings_to_stderr
               help="Share of the pieces held out to measure the fit.")
 @click.option("--spread", type=click.FloatRange(min=0.01), default=1.0, show_default=True,
               help="Prior width: how far (log units) a weight may move from its start.")
+@click.option("--robust", type=click.FloatRange(min=0.0), default=None, metavar="NATS",
+              help="Loss of a window counted as NATS x log(1 + loss / NATS), so that a few windows the model "
+                   "cannot explain do not set the weights (default 3; 0 fits the plain mean loss).")
 @click.option("--jobs", "-j", type=click.IntRange(min=1), default=None, help="Worker processes (default: all cores).")
 @click.option("--quiet", "-q", is_flag=True, help="Print neither warnings nor progress.")
-def fit(sources, output, hand_size, params_file, windows, search_pieces, search_rounds, validation, spread, jobs,
-        quiet):
+def fit(sources, output, hand_size, params_file, windows, search_pieces, search_rounds, validation, spread, robust,
+        jobs, quiet):
     """Learn the cost weights from fingered scores (PIG files, fingered MusicXML) in SOURCES.
 
     SOURCES are files or folders. PIG pieces 001-030, the test set, are always left
@@ -62,17 +65,25 @@ def fit(sources, output, hand_size, params_file, windows, search_pieces, search_
         if skipped and not quiet:
             click.echo(f"Left out {skipped} files of the PIG test set (pieces 001-030)", err=True)
         result = fit_params(files, hand_size=hand_size, params=params, windows=windows, search_pieces=search_pieces,
-                            search_rounds=search_rounds, validation=validation, spread=spread, jobs=jobs, progress=progress)
+                            search_rounds=search_rounds, validation=validation, spread=spread,
+                            jobs=jobs, progress=progress, **_robust_option(robust))
         write_atomic(output, params_to_toml(result.params))
-    click.echo(f"{'windows':<18} {'count':>6} {'loss':>7} {'human cheapest':>15}")
+    click.echo(f"{'windows':<18} {'count':>6} {'loss':>7} {'median':>7} {'human cheapest':>15}")
     parts = [("training", "train", result.train_contrasts)]
     if result.validation_contrasts:
         parts.append(("held out", "validation", result.validation_contrasts))
     for name, part, count in parts:
         for label, measured in (("start", result.before), ("learned", result.after)):
             click.echo(f"{name + ', ' + label:<18} {count:>6} {measured[part + '_loss']:>7.3f} "
-                       f"{100 * measured[part + '_cheapest']:>14.1f}%")
+                       f"{measured[part + '_median']:>7.3f} {100 * measured[part + '_cheapest']:>14.1f}%")
     if result.search_contrasts:
         click.echo(f"{result.search_contrasts} of the training contrasts are runs where the search disagreed")
     click.echo(f"Learned from {len(result.train_files)} scores, {len(result.validation_files)} held out, "
                f"in {result.seconds:.0f} s; parameters in {output}")
+
+
+def _robust_option(robust: float | None) -> dict:
+    """fit_params' keyword for --robust: the library's default when not given, None for 0."""
+    if robust is None:
+        return {}
+    return {"robust": robust or None}

@@ -30,7 +30,7 @@ import numpy as np
 from pianofinger.errors import PianofingerError, ScoreError, located
 from pianofinger.evaluator.params import HAND_SET_PARAMS, ModelParams
 from pianofinger.learning.contrasts import FEATURE_NAMES, LEARNED_TERMS, Contrast, hand_contrasts, run_contrasts
-from pianofinger.learning.objective import Stacked, choice_loss, fit_theta, human_cheapest
+from pianofinger.learning.objective import ROBUST_SCALE, Stacked, fit_theta, human_cheapest, window_losses
 from pianofinger.score import FORMAT_BY_SUFFIX
 from pianofinger.touches import Hand
 
@@ -178,7 +178,7 @@ def collect(function, files, *args, jobs=None, progress=None) -> dict[Path, list
 
 def fit_params(paths, *, hand_size="M", params: ModelParams | None = None, windows: int = 20,
                search_pieces: int = 0, search_rounds: int = 1, validation: float = 0.2, spread: float = 1.0,
-               jobs: int | None = None, progress=None) -> FitResult:
+               robust: float | None = ROBUST_SCALE, jobs: int | None = None, progress=None) -> FitResult:
     """Learn cost weights from the fingered scores under ``paths`` (see the module docstring).
 
     Parameters
@@ -202,6 +202,9 @@ def fit_params(paths, *, hand_size="M", params: ModelParams | None = None, windo
         Share of pieces held out.
     spread : float
         Prior width in log units (see :func:`~pianofinger.learning.objective.fit_theta`).
+    robust : float or None
+        Scale (nats) of the robust loss; None fits the plain mean loss
+        (:mod:`pianofinger.learning.objective`).
     progress : callable, optional
         ``progress(stage, done, total)`` as the scores are worked through; stage is
         ``"windows"`` or ``"search"``.
@@ -227,7 +230,7 @@ def fit_params(paths, *, hand_size="M", params: ModelParams | None = None, windo
     held_set = _stacked([c for f in held for c in found[f]])
     if train_set is None:
         raise ScoreError(located(Path(paths[0]), "gave no usable windows (are the fingers written?)"))
-    theta, _ = fit_theta(train_set, theta0, spread)
+    theta, _ = fit_theta(train_set, theta0, spread, robust)
     runs: list[Contrast] = []
     searched_pieces = _spread_pieces(train, search_pieces) if search_pieces > 0 else []
     for _ in range(search_rounds if searched_pieces else 0):
@@ -237,7 +240,7 @@ def fit_params(paths, *, hand_size="M", params: ModelParams | None = None, windo
         runs += [c for found_runs in searched.values() for c in found_runs]
         if runs:
             train_set = Stacked.of(local + runs)
-            theta, _ = fit_theta(train_set, theta0, spread)
+            theta, _ = fit_theta(train_set, theta0, spread, robust)
     return FitResult(
         _learned(start, theta, theta0, train_set), train, held, len(train_set.human),
         0 if held_set is None else len(held_set.human),
@@ -268,9 +271,14 @@ def _stacked(contrasts: list[Contrast]) -> Stacked | None:
 
 
 def _measure(train: Stacked, held: Stacked | None, theta) -> dict:
-    out = {"train_loss": choice_loss(train, theta)[0], "train_cheapest": human_cheapest(train, theta)}
-    if held is not None:
-        out.update(validation_loss=choice_loss(held, theta)[0], validation_cheapest=human_cheapest(held, theta))
+    """Mean and median window loss (plain, in nats) and the share of windows in which the
+    human fingering is the cheapest, on the training and the held-out windows."""
+    out = {}
+    for part, stacked in (("train", train), ("validation", held)):
+        if stacked is not None:
+            losses = window_losses(stacked, theta)
+            out.update({f"{part}_loss": float(losses.mean()), f"{part}_median": float(np.median(losses)),
+                        f"{part}_cheapest": human_cheapest(stacked, theta)})
     return out
 
 

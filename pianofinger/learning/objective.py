@@ -7,6 +7,16 @@ are ``theta = theta0 * exp(scale + u)``: ``scale`` is free, ``u`` is pulled
 towards 0 (the starting weights) by a Gaussian prior of width ``spread``, so a
 weight moves far from the hand-set value only when the data ask for it.  The
 negative log-likelihood is smooth and cheap; L-BFGS-B minimises it.
+
+A few windows dominate the plain mean: ones in which the model prices the human
+fingering far above an alternative (a stretched pose that ends just within the
+reach tolerance, a thumb that cannot follow its planned flight), with losses in
+the thousands of nats.  On PIG 031-150 the top 1 % of training windows carry
+78 % of the mean (docs/learning.md).  Fitted to those, the weights serve the
+typical window poorly, and L-BFGS-B stops in different places from different
+starts.  So each window's loss ``l`` counts as ``c log(1 + l / c)`` (a Cauchy,
+or Lorentzian, loss of robust regression): ``l`` itself for small losses,
+growing only logarithmically beyond the scale ``c`` (nats).
 """
 
 from __future__ import annotations
@@ -53,16 +63,34 @@ class Stacked:
         return np.where(self.mask, others - human[:, None], -np.inf)
 
 
-def choice_loss(stacked: Stacked, theta: np.ndarray) -> tuple[float, np.ndarray]:
-    """Mean negative log-probability of the human choice, and its gradient in theta."""
+#: The default scale (nats) of the robust loss; chosen on the held-out training pieces
+#: (docs/learning.md).
+ROBUST_SCALE = 3.0
+
+
+def window_losses(stacked: Stacked, theta: np.ndarray) -> np.ndarray:
+    """Negative log-probability (nats) of the human choice in each contrast (S,)."""
+    return _losses_and_probabilities(stacked, theta)[0]
+
+
+def choice_loss(stacked: Stacked, theta: np.ndarray, robust: float | None = None) -> tuple[float, np.ndarray]:
+    """Mean negative log-probability of the human choice, and its gradient in theta; with
+    ``robust`` = c (nats), the mean of ``c log(1 + loss / c)`` over the contrasts instead."""
+    losses, probs = _losses_and_probabilities(stacked, theta)
+    # d(-log p_human)/d theta = sum_a p_a (phi_human - phi_a)
+    diff = stacked.human[:, None, :] - stacked.others
+    if robust is None:
+        return float(losses.mean()), np.einsum("sa,saf->f", probs, diff) / len(losses)
+    slope = 1.0 / (1.0 + losses / robust)
+    grad = np.einsum("s,sa,saf->f", slope, probs, diff) / len(losses)
+    return float((robust * np.log1p(losses / robust)).mean()), grad
+
+
+def _losses_and_probabilities(stacked: Stacked, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     margins = stacked.margins(theta)
     logits = np.concatenate([np.zeros((len(margins), 1)), np.where(stacked.mask, -margins, -np.inf)], axis=1)
     norm = logsumexp(logits, axis=1)
-    probs = np.exp(logits - norm[:, None])[:, 1:]  # probability of each alternative
-    # d(-log p_human)/d theta = sum_a p_a (phi_human - phi_a)
-    diff = stacked.human[:, None, :] - stacked.others
-    grad = np.einsum("sa,saf->f", probs, diff) / len(margins)
-    return float(norm.mean()), grad
+    return norm, np.exp(logits - norm[:, None])[:, 1:]  # the loss, and the probability of each alternative
 
 
 def human_cheapest(stacked: Stacked, theta: np.ndarray) -> float:
@@ -70,11 +98,13 @@ def human_cheapest(stacked: Stacked, theta: np.ndarray) -> float:
     return float((np.where(stacked.mask, stacked.margins(theta), np.inf).min(axis=1) > 0).mean())
 
 
-def fit_theta(stacked: Stacked, theta0: np.ndarray, spread: float = 1.0) -> tuple[np.ndarray, float]:
+def fit_theta(stacked: Stacked, theta0: np.ndarray, spread: float = 1.0,
+              robust: float | None = ROBUST_SCALE) -> tuple[np.ndarray, float]:
     """Weights minimising the mean choice loss plus the prior; returns (theta, final loss).
 
     ``theta0`` (F,) must be positive; ``spread`` is the prior's width in log units
-    (1.0: a weight rarely moves by more than a factor e from theta0).
+    (1.0: a weight rarely moves by more than a factor e from theta0); ``robust`` the
+    scale (nats) of the robust loss, None for the plain mean (see the module docstring).
     """
     theta0 = np.asarray(theta0, dtype=float)
     n = len(theta0)
@@ -83,7 +113,7 @@ def fit_theta(stacked: Stacked, theta0: np.ndarray, spread: float = 1.0) -> tupl
     def objective(z):
         scale, u = z[0], z[1:]
         theta = theta0 * np.exp(scale + u)
-        loss, grad = choice_loss(stacked, theta)
+        loss, grad = choice_loss(stacked, theta, robust)
         chain = grad * theta
         value = loss + 0.5 * penalty * float(u @ u)
         return value, np.concatenate([[chain.sum()], chain + penalty * u])

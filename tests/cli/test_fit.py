@@ -52,3 +52,10 @@ def test_fit_with_search_rounds(runner, fixtures, tmp_path):
     assert "runs where the search disagreed" in result.stdout
     load_params(out)
 
+
+
+def test_robust_default_in_the_help_is_the_library_default(runner):
+    from pianofinger.learning.objective import ROBUST_SCALE
+
+    result = runner.invoke(main, ["fit", "--help"])
+    assert f"(default {ROBUST_SCALE:g};" in " ".join(result.output.split())

@@ -13,7 +13,7 @@ from pianofinger.evaluator.passage import PassageEvaluator
 from pianofinger.hand import hand_model
 from pianofinger.learning.contrasts import FEATURE_NAMES, Contrast, hand_contrasts, run_contrasts, step_features
 from pianofinger.learning.fit import params_with, split_validation, theta_of, training_files
-from pianofinger.learning.objective import Stacked, choice_loss, fit_theta, human_cheapest
+from pianofinger.learning.objective import Stacked, choice_loss, fit_theta, human_cheapest, window_losses
 from pianofinger.timeline import group_members
 from pianofinger.touches import Hand
 
@@ -80,16 +80,39 @@ def _random_stacked(seed: int, contrasts: int = 40, alternatives: int = 4, featu
 
 
 @settings(max_examples=25, deadline=None)
-@given(st.integers(0, 10_000))
-def test_choice_loss_gradient_matches_finite_differences(seed):
+@given(st.integers(0, 10_000), st.sampled_from([None, 0.5, 3.0]))
+def test_choice_loss_gradient_matches_finite_differences(seed, robust):
     stacked = _random_stacked(seed)
     theta = np.random.default_rng(seed + 1).random(5) * 3
-    loss, grad = choice_loss(stacked, theta)
+    loss, grad = choice_loss(stacked, theta, robust)
     step = 1e-6
-    numeric = [(choice_loss(stacked, theta + step * e)[0] - choice_loss(stacked, theta - step * e)[0]) / (2 * step)
-               for e in np.eye(5)]
+    numeric = [(choice_loss(stacked, theta + step * e, robust)[0]
+                - choice_loss(stacked, theta - step * e, robust)[0]) / (2 * step) for e in np.eye(5)]
     assert np.allclose(grad, numeric, rtol=1e-5, atol=1e-7)
-    assert loss > 0
+    assert 0 < loss <= choice_loss(stacked, theta)[0] + 1e-12  # c log(1 + l / c) <= l
+    assert window_losses(stacked, theta).mean() == pytest.approx(choice_loss(stacked, theta)[0])
+
+
+def test_the_robust_loss_keeps_a_few_outlying_windows_from_setting_the_weights():
+    """Contrasts whose human choice is cheapest under hidden weights, and 2 % in which the human
+    choice costs far more on feature 0 than its alternative: the plain mean loss lowers feature 0's
+    weight to explain them and misranks the rest; the robust loss does not."""
+    rng = np.random.default_rng(5)
+    hidden = np.array([5.0, 0.2, 1.0, 3.0, 0.1])
+    items = []
+    for k in range(500):
+        options = rng.random((5, 5))
+        best = int(np.argmin(options @ hidden))
+        human = options[best]
+        if k % 50 == 0:
+            human = human + np.array([40.0, 0.0, 0.0, 0.0, 0.0])
+        others = np.delete(options, best, axis=0)
+        items.append(Contrast(human, others, 0.0, np.zeros(len(others)), "synthetic"))
+    stacked = Stacked.of(items)
+    plain, _ = fit_theta(stacked, np.ones(5), spread=3.0, robust=None)
+    robust, _ = fit_theta(stacked, np.ones(5), spread=3.0, robust=1.0)
+    assert human_cheapest(stacked, robust) > human_cheapest(stacked, plain) + 0.05
+    assert robust[0] / robust[2] > 2 * plain[0] / plain[2]
 
 
 def test_fit_finds_the_weights_that_make_human_choices_cheapest():
