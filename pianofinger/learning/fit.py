@@ -48,8 +48,9 @@ log = logging.getLogger("pianofinger")
 class FitResult:
     """The learned parameters and how the fit went.
 
-    ``before`` and ``after`` hold the mean choice loss and the share of windows in
-    which the human fingering is the cheapest, on the training and the held-out
+    ``before`` and ``after`` hold the mean and the median choice loss (plain, not the
+    robust loss the fit minimises) and the share of windows in which the human
+    fingering is the cheapest, on the training and the held-out
     windows, with the starting and the learned weights; ``weights`` the learned
     values by feature name; ``search_contrasts`` how many of the training
     contrasts are runs where the search disagreed with the human.

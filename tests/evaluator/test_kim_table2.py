@@ -132,11 +132,5 @@ def test_the_search_gives_piece_b_kims_fingering():
     assert searched("B") == RESULT["B"]
 
 
-@pytest.mark.xfail(
-    strict=True,
-    raises=AssertionError,
-    reason="not reproduced: the search finds (14)(25)(13)(25), which Kim does not list, at 1.964 against 2.036 "
-    "for his (14)(25)(14)(25)",
-)
 def test_the_search_gives_piece_a_kims_fingering():
     assert searched("A") == RESULT["A"]
