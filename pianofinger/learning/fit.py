@@ -3,7 +3,9 @@
 The method: evaluate the human fingering of many windows of every training
 score, and each window's local alternatives, with the model's poses
 (:mod:`~pianofinger.learning.contrasts`); then find the cost weights that make
-the human choices most probable (:mod:`~pianofinger.learning.objective`).  The
+the human choices most probable, each window's loss counted robustly so that
+the few the model cannot explain do not set them
+(:mod:`~pianofinger.learning.objective`).  The
 poses are found with the pose weights, which the fit leaves alone, so the
 features do not move with the learned weights and one pass is exact.
 Optionally (``search_pieces``) some training scores are then fingered by the
