@@ -93,22 +93,28 @@ def test_choice_loss_gradient_matches_finite_differences(seed, robust):
     assert window_losses(stacked, theta).mean() == pytest.approx(choice_loss(stacked, theta)[0])
 
 
-def test_the_robust_loss_keeps_a_few_outlying_windows_from_setting_the_weights():
-    """Contrasts whose human choice is cheapest under hidden weights, and 2 % in which the human
-    choice costs far more on feature 0 than its alternative: the plain mean loss lowers feature 0's
-    weight to explain them and misranks the rest; the robust loss does not."""
-    rng = np.random.default_rng(5)
-    hidden = np.array([5.0, 0.2, 1.0, 3.0, 0.1])
+HIDDEN = np.array([5.0, 0.2, 1.0, 3.0, 0.1])
+
+
+def _hidden_choices(seed: int, count: int, outlier_every: int = 0) -> Stacked:
+    """Synthetic contrasts of 5 options each whose human choice is the cheapest under HIDDEN;
+    with ``outlier_every`` n, every n-th human choice costs 40 more on feature 0."""
+    rng = np.random.default_rng(seed)
     items = []
-    for k in range(500):
+    for k in range(count):
         options = rng.random((5, 5))
-        best = int(np.argmin(options @ hidden))
-        human = options[best]
-        if k % 50 == 0:
-            human = human + np.array([40.0, 0.0, 0.0, 0.0, 0.0])
+        best = int(np.argmin(options @ HIDDEN))
+        outlier = outlier_every and k % outlier_every == 0
+        human = options[best] + (np.array([40.0, 0.0, 0.0, 0.0, 0.0]) if outlier else 0.0)
         others = np.delete(options, best, axis=0)
         items.append(Contrast(human, others, 0.0, np.zeros(len(others)), "synthetic"))
-    stacked = Stacked.of(items)
+    return Stacked.of(items)
+
+
+def test_the_robust_loss_keeps_a_few_outlying_windows_from_setting_the_weights():
+    """2 % of the human choices cost far more on feature 0 than their alternatives: the plain mean
+    loss lowers feature 0's weight to explain them and misranks the rest; the robust loss does not."""
+    stacked = _hidden_choices(5, 500, outlier_every=50)
     plain, _ = fit_theta(stacked, np.ones(5), spread=3.0, robust=None)
     robust, _ = fit_theta(stacked, np.ones(5), spread=3.0, robust=1.0)
     assert human_cheapest(stacked, robust) > human_cheapest(stacked, plain) + 0.05
@@ -117,15 +123,7 @@ def test_the_robust_loss_keeps_a_few_outlying_windows_from_setting_the_weights()
 
 def test_fit_finds_the_weights_that_make_human_choices_cheapest():
     """Synthetic contrasts whose human choice is cheapest under hidden weights far from the start."""
-    rng = np.random.default_rng(3)
-    hidden = np.array([5.0, 0.2, 1.0, 3.0, 0.1])
-    items = []
-    for _ in range(300):
-        options = rng.random((5, 5))
-        best = int(np.argmin(options @ hidden))
-        others = np.delete(options, best, axis=0)
-        items.append(Contrast(options[best], others, 0.0, np.zeros(len(others)), "synthetic"))
-    stacked = Stacked.of(items)
+    stacked = _hidden_choices(3, 300)
     start = np.ones(5)
     theta, _ = fit_theta(stacked, start, spread=3.0)
     assert human_cheapest(stacked, start) < 0.6
