@@ -46,18 +46,21 @@ def note_contexts(path: Path) -> tuple[list[bool], list[int | None]]:
                 chord[touch.source.note] = len(group) > 1
                 previous = groups[k - 1] if k else None
                 interval[touch.source.note] = min(abs(touch.pitch - p.pitch) for p in previous) if previous else None
-    ids = [line.split()[0] for line in path.read_text(encoding="utf-8-sig").splitlines()
-           if line.strip() and not line.startswith("//")]
+    ids = note_ids(path)
     return [chord[i] for i in ids], [interval[i] for i in ids]
+
+
+def note_ids(path: Path) -> list[str]:
+    """The note ids of a PIG file, in file order."""
+    return [line.split()[0] for line in path.read_text(encoding="utf-8-sig").splitlines()
+            if line.strip() and not line.startswith("//")]
 
 
 def melodic_steps(path: Path) -> list[tuple[int, int, int]]:
     """(lower note, higher note, semitones) for every step between two single-note onsets in
     one hand of a PIG file, the notes as indices in file order; repeated keys left out."""
     piece = read_pig(path)
-    ids = [line.split()[0] for line in path.read_text(encoding="utf-8-sig").splitlines()
-           if line.strip() and not line.startswith("//")]
-    where = {note: i for i, note in enumerate(ids)}
+    where = {note: i for i, note in enumerate(note_ids(path))}
     steps = []
     for hand in Hand:
         groups = group_members(piece.touches(hand))

@@ -100,7 +100,8 @@ def human_cheapest(stacked: Stacked, theta: np.ndarray) -> float:
 
 def fit_theta(stacked: Stacked, theta0: np.ndarray, spread: float = 1.0,
               robust: float | None = ROBUST_SCALE) -> tuple[np.ndarray, float]:
-    """Weights minimising the mean choice loss plus the prior; returns (theta, final loss).
+    """Weights minimising the mean (robust) choice loss plus the prior; returns (theta, final
+    objective).
 
     ``theta0`` (F,) must be positive; ``spread`` is the prior's width in log units
     (1.0: a weight rarely moves by more than a factor e from theta0); ``robust`` the
