@@ -50,7 +50,8 @@ def _posture(z, args):
     time, so G is a pure function of z.  All scratch space is allocated once
     per call: at a few microseconds per call, allocation would dominate.
     """
-    (_, _, bases, rotations, segments, couplings, limits, nonidle, _, hard, targets, q_start, _, _, _, _, _, _, _, _) = args
+    (_, _, bases, rotations, segments, couplings, limits, nonidle, _, hard, targets, q_start,
+     _, _, _, _, _, _, _, _) = args
     wrist = z[:6]
     rotation = np.empty((3, 3))
     rotation_into(wrist, rotation)

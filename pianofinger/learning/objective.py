@@ -11,8 +11,9 @@ negative log-likelihood is smooth and cheap; L-BFGS-B minimises it.
 A few windows dominate the plain mean: ones in which the model prices the human
 fingering far above an alternative (a stretched pose that ends just within the
 reach tolerance, a thumb that cannot follow its planned flight), with losses in
-the thousands of nats.  On PIG 031-150 the top 1 % of training windows carry
-78 % of the mean (docs/learning.md).  Fitted to those, the weights serve the
+the thousands of nats.  On PIG 031-150, at the plain fit's optimum from the
+hand-set start, the top 1 % of training windows carry 78 % of the mean
+(docs/learning.md).  Fitted to those, the weights serve the
 typical window poorly, and L-BFGS-B stops in different places from different
 starts.  So each window's loss ``l`` counts as ``c log(1 + l / c)`` (a Cauchy,
 or Lorentzian, loss of robust regression): ``l`` itself for small losses,
