@@ -63,9 +63,13 @@ COST_TERMS: dict[str, CostTerm] = {
     "hand_motion": CostTerm(
         11, 100.0, "m^2/s", "integral of the squared wrist speed (rotations at a 5 cm lever) between instants (ours)"
     ),
+    "succession": CostTerm(
+        12, 1.0, "1", "learned price of each finger succession between consecutive single notes (ours; 0 in Kim's)"
+    ),
 }
 
-#: Terms the pose kernel computes (the rest come from the touch plans and the path of the wrist).
+#: Terms the pose kernel computes (the rest come from the touch plans, the path of the wrist and the
+#: finger successions).
 N_POSE_TERMS = 10
 
 TERM_NAMES = tuple(COST_TERMS)

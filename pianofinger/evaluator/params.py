@@ -76,6 +76,10 @@ class ModelParams:
     #: weights give Kim's cost, the integral of the minimised G; ``pianofinger
     #: fit`` learns these (docs/learning.md).
     cost_weights: dict[str, float] = field(default_factory=dict)
+    #: Price of each finger succession between consecutive single notes, by class name
+    #: (:data:`pianofinger.evaluator.succession.SUCCESSION_CLASSES`); missing classes
+    #: cost 0, as in Kim's model.  Learned by ``pianofinger fit``; never negative.
+    succession_prices: dict[str, float] = field(default_factory=dict)
 
     def weight(self, name: str) -> float:
         """Pose weight of cost term ``name`` (the table's default unless overridden)."""
@@ -98,9 +102,11 @@ LEARNED_PARAMS_FILE = Path(__file__).with_name("learned_params.toml")
 def load_params(path, base: ModelParams | None = None) -> ModelParams:
     """Read a TOML file of parameters; keys are the field names of :class:`ModelParams`.
 
-    Pose weights go in a ``[weights]`` table, cost weights in ``[cost_weights]``.
+    Pose weights go in a ``[weights]`` table, cost weights in ``[cost_weights]``, the
+    prices of finger successions in ``[succession_prices]``.
     What the file leaves out keeps its value in ``base`` (default: the shipped
-    :data:`DEFAULT_PARAMS`; weights are merged name by name).  Unknown keys are an error.
+    :data:`DEFAULT_PARAMS`; weights are merged name by name, while a
+    ``[succession_prices]`` table replaces the base's prices whole).  Unknown keys are an error.
 
     Raises
     ------
@@ -108,6 +114,7 @@ def load_params(path, base: ModelParams | None = None) -> ModelParams:
         If the file is unreadable, not TOML, or names unknown parameters.
     """
     from pianofinger.evaluator.costs import COST_TERMS
+    from pianofinger.evaluator.succession import SUCCESSION_CLASSES
 
     path = Path(path)
     try:
@@ -120,18 +127,25 @@ def load_params(path, base: ModelParams | None = None) -> ModelParams:
     unknown = sorted(set(data) - set(names))
     if unknown:
         raise ParameterError(located(path, f"unknown parameters: {', '.join(unknown)}"))
+    has_prices = "succession_prices" in data
     tables = {}
-    for table in ("weights", "cost_weights"):
+    for table, known, what in (("weights", COST_TERMS, "cost terms"), ("cost_weights", COST_TERMS, "cost terms"),
+                               ("succession_prices", SUCCESSION_CLASSES, "succession classes")):
         given = data.pop(table, {})
         if not isinstance(given, dict):
             raise ParameterError(located(path, f"{table}: expected a [{table}] table"))
-        bad = sorted(set(given) - set(COST_TERMS))
+        bad = sorted(set(given) - set(known))
         if bad:
-            raise ParameterError(located(path, f"unknown cost terms in [{table}]: {', '.join(bad)}"))
+            raise ParameterError(located(path, f"unknown {what} in [{table}]: {', '.join(bad)}"))
         tables[table] = {name: _checked(path, f"{table}.{name}", value, 0.0) for name, value in given.items()}
+    negative = sorted(name for name, value in tables["succession_prices"].items() if value < 0)
+    if negative:
+        raise ParameterError(located(path, f"succession_prices must not be negative: {', '.join(negative)}"))
     values = {name: _checked(path, name, value, getattr(HAND_SET_PARAMS, name)) for name, value in data.items()}
     base = base if base is not None else DEFAULT_PARAMS
     merged = {table: {**getattr(base, table), **given} for table, given in tables.items()}
+    if has_prices:  # a price table stands whole: the classes it leaves out cost 0
+        merged["succession_prices"] = tables["succession_prices"]
     return dataclasses.replace(base, **values, **merged)
 
 
@@ -160,7 +174,7 @@ def params_to_toml(params: ModelParams) -> str:
 
     lines = []
     for f in dataclasses.fields(ModelParams):
-        if f.name in ("weights", "cost_weights"):
+        if f.name in ("weights", "cost_weights", "succession_prices"):
             continue
         value = getattr(params, f.name)
         if isinstance(value, tuple):
@@ -171,6 +185,8 @@ def params_to_toml(params: ModelParams) -> str:
     lines += [f"{name} = {params.weight(name)!r}" for name in COST_TERMS]
     lines.append("\n[cost_weights]")
     lines += [f"{name} = {params.cost_weight(name)!r}" for name in COST_TERMS]
+    lines.append("\n[succession_prices]")
+    lines += [f'"{name}" = {value!r}' for name, value in params.succession_prices.items()]
     return "\n".join(lines) + "\n"
 
 

@@ -32,6 +32,7 @@ from pianofinger.evaluator.params import ModelParams
 from pianofinger.evaluator.pose import PoseSolution, PoseSolver
 from pianofinger.evaluator.pose_cache import PoseCache, shared_pose_cache
 from pianofinger.evaluator.spans import flat_pair_spans, overspread_pair
+from pianofinger.evaluator.succession import SUCCESSION_CLASSES, succession_class
 from pianofinger.evaluator.states import IDLE, PUSH, SOUND, TOUCH_STATES, InfeasibleTouch, TouchPlan, plan_touch
 from pianofinger.hand import HandModel
 from pianofinger.keyboard import key_center_x
@@ -67,7 +68,9 @@ class Step:
     (earlier touches may have had their release moved).  ``raw`` holds the
     unweighted integral of each term and ``touch_time`` the time (s) each digit,
     thumb first, spends touching a key over the sampled stretch: what the cost
-    is linear in, for learning the weights (:mod:`pianofinger.learning`).
+    is linear in, for learning the weights (:mod:`pianofinger.learning`);
+    ``succession`` the class of the finger succession into a single note from a
+    single note before it (:mod:`~pianofinger.evaluator.succession`), else None.
     """
 
     state: HandState | None
@@ -78,6 +81,7 @@ class Step:
     plans: tuple[TouchPlan, ...] = ()
     raw: np.ndarray | None = None
     touch_time: np.ndarray | None = None
+    succession: int | None = None
 
 
 @dataclass(frozen=True, slots=True)
@@ -163,6 +167,7 @@ class PassageEvaluator:
         self.groups: list[tuple[Touch, ...]] = group_members(touches)
         self.onsets = [group[0].start for group in self.groups]
         self.cache = shared_pose_cache(model, params) if cache is None else cache
+        self.succession_prices = np.array([params.succession_prices.get(name, 0.0) for name in SUCCESSION_CLASSES])
         self.solves = 0
         self.lookups = 0
 
@@ -216,9 +221,12 @@ class PassageEvaluator:
             return Step(new_state, 0.0, zero, plans=tuple(p for p in plans if p), raw=zero, touch_time=np.zeros(5))
         extra = np.zeros_like(self.solver.weights)
         extra[COST_TERMS["legato_break"].index] = legato_lost
+        succession = self._succession(k, state.plans, fingers)
+        if succession is not None:
+            extra[COST_TERMS["succession"].index] = self.succession_prices[succession]
         window = [p for p in previous_plans if p is not None] + [plans[f - 1] for f in fingers]
         samples = self._stretch_samples(k, previous_plans)
-        return self._integrate(state, new_state, window, samples, group, extra)
+        return self._integrate(state, new_state, window, samples, group, extra, succession)
 
     def finish(self, state: HandState) -> Step:
         """Integrate the last stretch: from the last onset until its keys are released."""
@@ -229,6 +237,14 @@ class PassageEvaluator:
         released = max(t.end for t in self.groups[k])
         samples = [(min(landed, released), released - self.onsets[k])]
         return self._integrate(state, state, plans, samples, self.groups[k], np.zeros_like(self.solver.weights))
+
+    def _succession(self, k: int, plans, fingers) -> int | None:
+        """Class of the succession from group k-1 to group k when both are single notes."""
+        before, now = self.groups[k - 1], self.groups[k]
+        if len(before) != 1 or len(now) != 1:
+            return None
+        previous = next(p for p in plans if p is not None and p.index == before[0].index)
+        return succession_class(previous.finger, before[0].pitch, fingers[0], now[0].pitch, self.mirrored)
 
     def _stretch_samples(self, k: int, previous_plans) -> list[tuple[float, float]]:
         """Sampled instants (s) and their weights (s) for the stretch from onset k-1 to onset k.
@@ -251,7 +267,8 @@ class PassageEvaluator:
     def _indices(self, k: int) -> set[int]:
         return {t.index for t in self.groups[k]}
 
-    def _integrate(self, before: HandState, after: HandState, plans, samples, group, raw: np.ndarray) -> Step:
+    def _integrate(self, before: HandState, after: HandState, plans, samples, group, raw: np.ndarray,
+                   succession: int | None = None) -> Step:
         """Sum G over ``samples`` ((time, weight) pairs) and the terms of the wrist's path."""
         n = N_POSE_TERMS
         motion = COST_TERMS["hand_motion"].index
@@ -273,7 +290,7 @@ class PassageEvaluator:
             seen.append((t, self.solver.cost_rate(solution)))
         terms = self.solver.cost_weights * raw
         state = HandState(after.groups, after.plans, last)
-        return Step(state, float(terms.sum()), terms, None, tuple(seen), tuple(plans), raw, touch_time)
+        return Step(state, float(terms.sum()), terms, None, tuple(seen), tuple(plans), raw, touch_time, succession)
 
     def _unreachable(self, config: Configuration, solution: PoseSolution, group) -> str:
         digits = [d + 1 for d in range(5) if config.hard[d]]

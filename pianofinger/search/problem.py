@@ -12,7 +12,9 @@ Two nodes merge when their futures are the same: same number of groups
 placed, the same recent touch plan of every finger (plans that ended more
 than :data:`REST_HORIZON_S` before the next onset no longer matter: the finger
 has rested and hovers above its next key) and the same configuration at the
-last sampled instant (which fixes the wrist the hand-motion term starts from).
+last sampled instant (which fixes the wrist the hand-motion term starts from),
+and, when the last group and the next are single notes, the same finger on the
+last (which fixes the price of the next succession).
 """
 
 from __future__ import annotations
@@ -88,7 +90,16 @@ class FingeringProblem:
             p.index if p is not None and p.t_idle > horizon else None for p in state.plans
         )
         last = state.last_sample[2] if state.last_sample is not None else None
-        return (k, recent, last)
+        return (k, recent, last, self._succession_from(state))
+
+    def _succession_from(self, state: HandState) -> int | None:
+        """The finger on the last group when it and the next are single notes: what the next
+        step's succession price depends on, however long ago that finger played."""
+        k = state.groups
+        if k == 0 or k >= len(self.groups) or len(self.groups[k - 1]) != 1 or len(self.groups[k]) != 1:
+            return None
+        index = self.groups[k - 1][0].index
+        return next(p.finger for p in state.plans if p is not None and p.index == index)
 
     def dead_end(self) -> str:
         if not self._reasons:

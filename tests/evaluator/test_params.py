@@ -115,6 +115,24 @@ def test_unknown_parameter_names_the_file(tmp_path):
     assert str(path) in str(info.value)
 
 
+def test_succession_prices_round_trip_and_a_written_table_stands_whole(tmp_path):
+    prices = {"24 +3..+4": 0.125, "11 0": 0.0, "31 +1..+2": 2.5}
+    params = dataclasses.replace(HAND_SET_PARAMS, succession_prices=prices)
+    assert load_params(write(tmp_path, params_to_toml(params))).succession_prices == prices
+    base = dataclasses.replace(HAND_SET_PARAMS, succession_prices={"12 +1..+2": 1.0})
+    # the hand-set parameters written out carry an empty table: no learned price creeps back in
+    assert load_params(write(tmp_path, params_to_toml(HAND_SET_PARAMS)), base=base).succession_prices == {}
+    assert load_params(write(tmp_path, "tip_speed = 0.3\n"), base=base).succession_prices == {"12 +1..+2": 1.0}
+
+
+@pytest.mark.parametrize("table, wrong", [('"24 +9" = 1.0', "24 +9"), ('"24 +3..+4" = -0.5', "24 +3..+4")])
+def test_bad_succession_prices_name_the_file(tmp_path, table, wrong):
+    path = write(tmp_path, f"[succession_prices]\n{table}\n", "prices.toml")
+    with pytest.raises(ParameterError, match=wrong.replace("+", r"\+").replace(".", r"\.")) as info:
+        load_params(path)
+    assert str(path) in str(info.value)
+
+
 def test_unknown_cost_term_names_the_file(tmp_path):
     path = write(tmp_path, "[weights]\nhappiness = 1.0\n", "weights.toml")
     with pytest.raises(ParameterError, match="happiness") as info:

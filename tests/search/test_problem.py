@@ -1,5 +1,6 @@
 """The fingering problem: A* against exhaustive search, constraints, unplayable passages."""
 
+import dataclasses
 import math
 from pathlib import Path
 
@@ -10,6 +11,7 @@ from hypothesis import strategies as st
 from pianofinger.evaluator.params import DEFAULT_PARAMS
 from pianofinger.evaluator.passage import PassageEvaluator
 from pianofinger.evaluator.spans import flat_pair_spans
+from pianofinger.evaluator.succession import SUCCESSION_CLASSES
 from pianofinger.hand import hand_model
 from pianofinger.search import find_fingering, find_hand_fingering
 from pianofinger.search.astar import best_first
@@ -28,10 +30,10 @@ def passage(notes, hand=Hand.RIGHT):
     return check_touches(touches)
 
 
-def exhaustive_minimum(touches, hand=Hand.RIGHT):
+def exhaustive_minimum(touches, hand=Hand.RIGHT, params=DEFAULT_PARAMS):
     """The cheapest complete fingering by trying every action sequence (shared pose cache)."""
-    evaluator = PassageEvaluator(touches, hand, MODEL, DEFAULT_PARAMS)
-    actions = FingeringProblem(touches, hand, MODEL, DEFAULT_PARAMS, evaluator=evaluator)._actions
+    evaluator = PassageEvaluator(touches, hand, MODEL, params)
+    actions = FingeringProblem(touches, hand, MODEL, params, evaluator=evaluator)._actions
     best = math.inf
 
     def walk(state, cost):
@@ -66,6 +68,19 @@ def test_uniform_cost_search_finds_the_exhaustive_minimum(notes):
     if math.isinf(expected):
         return  # nothing playable: the search must fail too, tested below
     (best,) = best_first(problem, budget=None)
+    assert math.isclose(best.cost, expected, rel_tol=1e-12, abs_tol=1e-12)
+
+
+@settings(max_examples=5, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
+@given(st.lists(st.integers(57, 72), min_size=2, max_size=3), st.integers(0, 2**32 - 1))
+def test_uniform_cost_search_prices_successions_after_long_notes_exactly(pitches, seed):
+    # notes longer than REST_HORIZON_S: the finger on the last note drops out of the merge key's
+    # recent plans, but the next succession's price still depends on it
+    prices = np.random.default_rng(seed).uniform(0.0, 0.05, len(SUCCESSION_CLASSES))
+    params = dataclasses.replace(DEFAULT_PARAMS, succession_prices=dict(zip(SUCCESSION_CLASSES, prices)))
+    touches = passage([([p], 1.5, 0.0) for p in pitches])
+    expected = exhaustive_minimum(touches, params=params)
+    (best,) = best_first(FingeringProblem(touches, Hand.RIGHT, MODEL, params, heuristic_weight=0.0), budget=None)
     assert math.isclose(best.cost, expected, rel_tol=1e-12, abs_tol=1e-12)
 
 

@@ -1,0 +1,75 @@
+"""Finger successions: their classes, and their prices in the cost of a passage."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from pianofinger.evaluator.params import HAND_SET_PARAMS
+from pianofinger.evaluator.passage import PassageEvaluator
+from pianofinger.evaluator.succession import (
+    INTERVAL_BUCKETS,
+    SUCCESSION_CLASSES,
+    class_index,
+    interval_bucket,
+    succession_class,
+)
+from pianofinger.hand import hand_model
+from pianofinger.touches import Hand, Touch, check_touches
+
+MODEL = hand_model("M")
+
+
+def test_classes_are_named_uniquely_by_finger_pair_and_interval():
+    assert len(SUCCESSION_CLASSES) == len(set(SUCCESSION_CLASSES)) == 25 * len(INTERVAL_BUCKETS)
+    assert [class_index(name) for name in SUCCESSION_CLASSES] == list(range(len(SUCCESSION_CLASSES)))
+
+
+@given(st.integers(-100, 100))
+def test_every_interval_falls_in_the_one_bucket_that_holds_it(semitones):
+    name, low, high = INTERVAL_BUCKETS[interval_bucket(semitones)]
+    assert low <= semitones <= high
+
+
+def test_the_left_hand_counts_intervals_away_from_its_thumb():
+    # a minor third from finger 2 to finger 4: up in the right hand, down in the left
+    right = succession_class(2, 60, 4, 63, mirrored=False)
+    left = succession_class(2, 60, 4, 57, mirrored=True)
+    assert SUCCESSION_CLASSES[right] == SUCCESSION_CLASSES[left] == "24 +3..+4"
+    assert SUCCESSION_CLASSES[succession_class(3, 64, 1, 65, mirrored=False)] == "31 +1..+2"  # thumb under
+    assert SUCCESSION_CLASSES[succession_class(3, 64, 1, 65, mirrored=True)] == "31 -2..-1"
+
+
+def _touches(groups, hand=Hand.RIGHT):
+    touches, t = [], 0.0
+    for pitches in groups:
+        touches += [Touch(0, p, t, t + 0.3, 0.6, 1.0, hand) for p in pitches]
+        t += 0.3
+    return check_touches(touches)
+
+
+def _play(touches, fingering, params, hand=Hand.RIGHT):
+    evaluator = PassageEvaluator(touches, hand, MODEL, params)
+    state, steps = evaluator.start(), []
+    for fingers in fingering:
+        steps.append(evaluator.extend(state, fingers))
+        state = steps[-1].state
+    return steps
+
+
+@pytest.mark.parametrize("hand", list(Hand))
+def test_a_succession_adds_its_price_times_the_cost_weight_to_the_step(hand):
+    pitches = [[60], [64], [62, 67]] if hand is Hand.RIGHT else [[60], [56], [48, 53]]
+    fingering = [(1,), (3,), (2, 4)] if hand is Hand.RIGHT else [(1,), (3,), (4, 2)]
+    touches = _touches(pitches, hand)
+    plain = _play(touches, fingering, HAND_SET_PARAMS, hand)
+    name = "13 +3..+4"
+    priced = dataclasses.replace(HAND_SET_PARAMS, succession_prices={name: 0.25},
+                                 cost_weights={"succession": 2.0})
+    steps = _play(touches, fingering, priced, hand)
+    assert [s.succession for s in steps] == [None, class_index(name), None]  # chords have no succession
+    assert steps[1].cost == pytest.approx(plain[1].cost + 0.5, rel=1e-12)
+    assert steps[2].cost == pytest.approx(plain[2].cost, rel=1e-12)
+    assert np.allclose(steps[1].raw[:-1], plain[1].raw[:-1])
