@@ -30,10 +30,15 @@ from ._common import HandSize, show_progress, user_errors, warnings_to_stderr
 @click.option("--robust", type=click.FloatRange(min=0.0), default=None, metavar="NATS",
               help="Loss of a window counted as NATS x log(1 + loss / NATS), so that a few windows the model "
                    "cannot explain do not set the weights (default 3; 0 fits the plain mean loss).")
+@click.option("--successions/--no-successions", default=True, show_default=True,
+              help="Learn a price for each class of finger succession between single notes (finger pair and "
+                   "interval); with --no-successions they keep their starting prices (hand-set: none).")
+@click.option("--succession-spread", type=click.FloatRange(min=0.001), default=None, metavar="NATS",
+              help="Prior width of each succession price (default 0.1).")
 @click.option("--jobs", "-j", type=click.IntRange(min=1), default=None, help="Worker processes (default: all cores).")
 @click.option("--quiet", "-q", is_flag=True, help="Print neither warnings nor progress.")
 def fit(sources, output, hand_size, params_file, windows, search_pieces, search_rounds, validation, spread, robust,
-        jobs, quiet):
+        successions, succession_spread, jobs, quiet):
     """Learn the cost weights from fingered scores (PIG files, fingered MusicXML) in SOURCES.
 
     SOURCES are files or folders. PIG pieces 001-030, the test set, are always left
@@ -66,7 +71,8 @@ def fit(sources, output, hand_size, params_file, windows, search_pieces, search_
             click.echo(f"Left out {skipped} files of the PIG test set (pieces 001-030)", err=True)
         result = fit_params(files, hand_size=hand_size, params=params, windows=windows, search_pieces=search_pieces,
                             search_rounds=search_rounds, validation=validation, spread=spread,
-                            jobs=jobs, progress=progress, **_robust_option(robust))
+                            successions=successions, jobs=jobs, progress=progress, **_robust_option(robust),
+                            **({} if succession_spread is None else {"succession_spread": succession_spread}))
         write_atomic(output, params_to_toml(result.params))
     click.echo(f"{'windows':<18} {'count':>6} {'loss':>7} {'median':>7} {'human cheapest':>15}")
     parts = [("training", "train", result.train_contrasts)]

@@ -8,8 +8,9 @@ flat span) is evaluated with the human's fingers before and after it.  The
 cost of the stretches from group k on is linear in the cost weights (the poses
 are found with the pose weights, which the fit leaves alone):
 ``cost = theta . features + fixed``, where the features are the unweighted
-integrals of the learned terms and the time each finger spends on a key (the
-weak-finger term, split by finger).  A contrast keeps the features of the
+integrals of the learned terms, the time each finger spends on a key (the
+weak-finger term, split by finger) and how often each class of finger
+succession occurs (its price is learned).  A contrast keeps the features of the
 human window and of each alternative.
 """
 
@@ -22,6 +23,7 @@ import numpy as np
 from pianofinger.evaluator.costs import COST_TERMS, TERM_NAMES
 from pianofinger.evaluator.params import ModelParams
 from pianofinger.evaluator.passage import PassageEvaluator, Step
+from pianofinger.evaluator.succession import SUCCESSION_CLASSES
 from pianofinger.hand import HandModel
 from pianofinger.search.problem import FingeringProblem
 from pianofinger.timeline import group_members
@@ -29,11 +31,17 @@ from pianofinger.touches import Hand
 
 #: Terms whose weights are learned.  ``reach`` stays fixed (it keeps the touching
 #: fingertips on their keys, a constraint rather than a preference) and
-#: ``weak_finger`` is learned per finger, as the penalties of FINGER_FEATURES.
-LEARNED_TERMS = tuple(name for name in TERM_NAMES if name not in ("reach", "weak_finger"))
+#: ``weak_finger`` is learned per finger, as the penalties of FINGER_FEATURES; ``succession``
+#: is learned per class, as the prices of SUCCESSION_FEATURES.
+LEARNED_TERMS = tuple(name for name in TERM_NAMES if name not in ("reach", "weak_finger", "succession"))
 #: Time (s) each finger, thumb first, spends touching a key.
 FINGER_FEATURES = tuple(f"finger_{d}" for d in range(1, 6))
-FEATURE_NAMES = LEARNED_TERMS + FINGER_FEATURES
+#: How many times each class of finger succession occurs.
+SUCCESSION_FEATURES = tuple(f"succession {name}" for name in SUCCESSION_CLASSES)
+#: Features whose weights must stay positive (the fit moves them by factors); the succession
+#: prices after them are fitted as plain numbers.
+POSITIVE_FEATURES = LEARNED_TERMS + FINGER_FEATURES
+FEATURE_NAMES = POSITIVE_FEATURES + SUCCESSION_FEATURES
 _LEARNED_INDEX = np.array([COST_TERMS[name].index for name in LEARNED_TERMS])
 _FIXED_INDEX = np.array([COST_TERMS["reach"].index])
 
@@ -57,7 +65,10 @@ class Contrast:
 def step_features(step: Step, cost_weights: np.ndarray) -> tuple[np.ndarray, float]:
     """Features (FEATURE_NAMES order) and fixed-term cost of one evaluator step, given the
     cost weights in kernel order."""
-    features = np.concatenate([step.raw[_LEARNED_INDEX], step.touch_time])
+    successions = np.zeros(len(SUCCESSION_CLASSES))
+    if step.succession is not None:
+        successions[step.succession] = 1.0
+    features = np.concatenate([step.raw[_LEARNED_INDEX], step.touch_time, successions])
     return features, float((cost_weights[_FIXED_INDEX] * step.raw[_FIXED_INDEX]).sum())
 
 

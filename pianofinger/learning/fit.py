@@ -31,7 +31,15 @@ import numpy as np
 
 from pianofinger.errors import PianofingerError, ScoreError, located
 from pianofinger.evaluator.params import HAND_SET_PARAMS, ModelParams
-from pianofinger.learning.contrasts import FEATURE_NAMES, LEARNED_TERMS, Contrast, hand_contrasts, run_contrasts
+from pianofinger.evaluator.succession import SUCCESSION_CLASSES
+from pianofinger.learning.contrasts import (
+    FEATURE_NAMES,
+    LEARNED_TERMS,
+    POSITIVE_FEATURES,
+    Contrast,
+    hand_contrasts,
+    run_contrasts,
+)
 from pianofinger.learning.objective import ROBUST_SCALE, Stacked, fit_theta, human_cheapest, window_losses
 from pianofinger.score import FORMAT_BY_SUFFIX
 from pianofinger.touches import Hand
@@ -40,8 +48,11 @@ from pianofinger.touches import Hand
 PIG_NAME = re.compile(r"^(\d{3})-(\d+)_fingering\.txt$")
 #: The PIG test set, never used for fitting.
 TEST_PIECES = range(1, 31)
-#: Smallest starting weight of a feature (the fit moves weights by factors, so none may be 0).
+#: Smallest starting weight of a positive feature (the fit moves those by factors, so none may be 0).
 _FLOOR = 0.05
+#: Prior width (nats) of each succession price; chosen on the held-out training pieces
+#: (docs/learning.md).
+SUCCESSION_SPREAD = 0.1
 
 log = logging.getLogger("pianofinger")
 
@@ -111,19 +122,27 @@ def split_validation(files: list[Path], share: float) -> tuple[list[Path], list[
 
 def theta_of(params: ModelParams) -> np.ndarray:
     """The learned parameters as one vector in FEATURE_NAMES order: the cost weights of
-    LEARNED_TERMS, then each finger's weak-finger penalty times that term's cost weight."""
-    weak = params.cost_weight("weak_finger")
-    return np.array([params.cost_weight(n) for n in LEARNED_TERMS] + [weak * p for p in params.weak_finger_penalty])
+    LEARNED_TERMS, each finger's weak-finger penalty times that term's cost weight, then
+    each succession class's price times that term's cost weight."""
+    weak, succession = params.cost_weight("weak_finger"), params.cost_weight("succession")
+    return np.array([params.cost_weight(n) for n in LEARNED_TERMS] + [weak * p for p in params.weak_finger_penalty]
+                    + [succession * params.succession_prices.get(name, 0.0) for name in SUCCESSION_CLASSES])
 
 
 def params_with(params: ModelParams, theta: np.ndarray, touch_cost_ratio: float = 1.0) -> ModelParams:
-    """``params`` with the cost weights of ``theta``; the search's average cost per touch is
-    scaled by ``touch_cost_ratio`` so its heuristic keeps step with the new costs."""
+    """``params`` with the cost weights of ``theta`` (its succession prices must not be
+    negative); the search's average cost per touch is scaled by ``touch_cost_ratio`` so its
+    heuristic keeps step with the new costs."""
     cost_weights = dict(params.cost_weights)
     cost_weights.update({name: float(v) for name, v in zip(LEARNED_TERMS, theta)})
-    cost_weights["weak_finger"] = 1.0
-    penalties = tuple(float(v) for v in theta[len(LEARNED_TERMS):])
+    cost_weights["weak_finger"] = cost_weights["succession"] = 1.0
+    fingers = len(LEARNED_TERMS)
+    penalties = tuple(float(v) for v in theta[fingers:fingers + 5])
+    prices = {name: float(v) for name, v in zip(SUCCESSION_CLASSES, theta[len(POSITIVE_FEATURES):]) if v != 0.0}
+    if any(v < 0 for v in prices.values()):
+        raise ValueError("succession prices must not be negative")
     return dataclasses.replace(params, cost_weights=cost_weights, weak_finger_penalty=penalties,
+                               succession_prices=prices,
                                average_touch_cost=params.average_touch_cost * touch_cost_ratio)
 
 
@@ -181,7 +200,8 @@ def collect(function, files, *args, jobs=None, progress=None) -> dict[Path, list
 
 def fit_params(paths, *, hand_size="M", params: ModelParams | None = None, windows: int = 20,
                search_pieces: int = 0, search_rounds: int = 1, validation: float = 0.2, spread: float = 1.0,
-               robust: float | None = ROBUST_SCALE, jobs: int | None = None, progress=None) -> FitResult:
+               robust: float | None = ROBUST_SCALE, successions: bool = True,
+               succession_spread: float = SUCCESSION_SPREAD, jobs: int | None = None, progress=None) -> FitResult:
     """Learn cost weights from the fingered scores under ``paths`` (see the module docstring).
 
     Parameters
@@ -208,6 +228,11 @@ def fit_params(paths, *, hand_size="M", params: ModelParams | None = None, windo
     robust : float or None
         Scale (nats) of the robust loss; None fits the plain mean loss
         (:mod:`pianofinger.learning.objective`).
+    successions : bool
+        Learn the prices of the finger successions; if false they keep their
+        starting values (0 for the hand-set parameters: Kim's cost alone).
+    succession_spread : float
+        Prior width (nats) of each succession price around its start.
     progress : callable, optional
         ``progress(stage, done, total)`` as the scores are worked through; stage is
         ``"windows"`` or ``"search"``.
@@ -221,8 +246,20 @@ def fit_params(paths, *, hand_size="M", params: ModelParams | None = None, windo
     start = params or HAND_SET_PARAMS
     files, _ = training_files(paths)
     train, held = split_validation(files, validation)
-    theta0 = np.maximum(theta_of(start), _FLOOR)
+    theta0 = theta_of(start)
+    theta0[:len(POSITIVE_FEATURES)] = np.maximum(theta0[:len(POSITIVE_FEATURES)], _FLOOR)
     start = params_with(start, theta0)
+
+    def fit(stacked):
+        if not successions:
+            fixed = stacked.without_last(len(SUCCESSION_CLASSES), theta0)
+            theta, _ = fit_theta(fixed, theta0[:len(POSITIVE_FEATURES)], spread, robust)
+            return np.concatenate([theta, theta0[len(POSITIVE_FEATURES):]])
+        theta, _ = fit_theta(stacked, theta0, spread, robust, linear=len(SUCCESSION_CLASSES),
+                             linear_spread=succession_spread)
+        # every single-note succession pays one price, so a common shift changes no choice
+        theta[len(POSITIVE_FEATURES):] -= theta[len(POSITIVE_FEATURES):].min()
+        return theta
 
     def report(stage):
         return None if progress is None else (lambda done, total: progress(stage, done, total))
@@ -233,7 +270,7 @@ def fit_params(paths, *, hand_size="M", params: ModelParams | None = None, windo
     held_set = _stacked([c for f in held for c in found[f]])
     if train_set is None:
         raise ScoreError(located(Path(paths[0]), "gave no usable windows (are the fingers written?)"))
-    theta, _ = fit_theta(train_set, theta0, spread, robust)
+    theta = fit(train_set)
     runs: list[Contrast] = []
     searched_pieces = _spread_pieces(train, search_pieces) if search_pieces > 0 else []
     for _ in range(search_rounds if searched_pieces else 0):
@@ -243,7 +280,7 @@ def fit_params(paths, *, hand_size="M", params: ModelParams | None = None, windo
         runs += [c for found_runs in searched.values() for c in found_runs]
         if runs:
             train_set = Stacked.of(local + runs)
-            theta, _ = fit_theta(train_set, theta0, spread, robust)
+            theta = fit(train_set)
     return FitResult(
         _learned(start, theta, theta0, train_set), train, held, len(train_set.human),
         0 if held_set is None else len(held_set.human),

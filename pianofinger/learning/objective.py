@@ -57,6 +57,14 @@ class Stacked:
         return cls(np.array([c.human for c in contrasts]), others, np.array([c.fixed_human for c in contrasts]),
                    fixed_others, mask)
 
+    def without_last(self, count: int, theta: np.ndarray) -> Stacked:
+        """The same contrasts with the last ``count`` features dropped, their cost under
+        ``theta`` moved into the fixed costs (for fitting the other weights alone)."""
+        keep = self.human.shape[1] - count
+        tail = theta[keep:]
+        return Stacked(self.human[:, :keep], self.others[:, :, :keep], self.fixed_human + self.human[:, keep:] @ tail,
+                       self.fixed_others + self.others[:, :, keep:] @ tail, self.mask)
+
     def margins(self, theta: np.ndarray) -> np.ndarray:
         """Cost of each alternative minus the human's (S, A); -inf where padded."""
         human = self.human @ theta + self.fixed_human
@@ -100,27 +108,35 @@ def human_cheapest(stacked: Stacked, theta: np.ndarray) -> float:
 
 
 def fit_theta(stacked: Stacked, theta0: np.ndarray, spread: float = 1.0,
-              robust: float | None = ROBUST_SCALE) -> tuple[np.ndarray, float]:
+              robust: float | None = ROBUST_SCALE, linear: int = 0,
+              linear_spread: float = 1.0) -> tuple[np.ndarray, float]:
     """Weights minimising the mean (robust) choice loss plus the prior; returns (theta, final
     objective).
 
-    ``theta0`` (F,) must be positive; ``spread`` is the prior's width in log units
-    (1.0: a weight rarely moves by more than a factor e from theta0); ``robust`` the
-    scale (nats) of the robust loss, None for the plain mean (see the module docstring).
+    ``theta0`` (F,) holds the starting weights, the first ``F - linear`` positive;
+    ``spread`` is the prior's width for those in log units (1.0: a weight rarely
+    moves by more than a factor e from theta0); ``robust`` the scale (nats) of the
+    robust loss, None for the plain mean (see the module docstring).  The last
+    ``linear`` weights are plain numbers, neither scaled nor kept positive, with a
+    Gaussian prior of width ``linear_spread`` (nats) around their start.
     """
     theta0 = np.asarray(theta0, dtype=float)
-    n = len(theta0)
+    n = len(theta0) - linear
     penalty = 1.0 / (spread * spread * len(stacked.human))
+    linear_penalty = 1.0 / (linear_spread * linear_spread * len(stacked.human))
+
+    def weights(z):
+        return np.concatenate([theta0[:n] * np.exp(z[0] + z[1:n + 1]), theta0[n:] + z[n + 1:]])
 
     def objective(z):
-        scale, u = z[0], z[1:]
-        theta = theta0 * np.exp(scale + u)
+        u, v = z[1:n + 1], z[n + 1:]
+        theta = weights(z)
         loss, grad = choice_loss(stacked, theta, robust)
-        chain = grad * theta
-        value = loss + 0.5 * penalty * float(u @ u)
-        return value, np.concatenate([[chain.sum()], chain + penalty * u])
+        chain = grad[:n] * theta[:n]
+        value = loss + 0.5 * penalty * float(u @ u) + 0.5 * linear_penalty * float(v @ v)
+        return value, np.concatenate([[chain.sum()], chain + penalty * u, grad[n:] + linear_penalty * v])
 
-    result = minimize(objective, np.zeros(n + 1), jac=True, method="L-BFGS-B",
-                      bounds=[(-5.0, 5.0)] * (n + 1), options={"maxiter": 500})
-    scale, u = result.x[0], result.x[1:]
-    return theta0 * np.exp(scale + u), float(result.fun)
+    bounds = [(-5.0, 5.0)] * (n + 1) + [(None, None)] * linear
+    result = minimize(objective, np.zeros(n + 1 + linear), jac=True, method="L-BFGS-B",
+                      bounds=bounds, options={"maxiter": 1000})
+    return weights(result.x), float(result.fun)

@@ -54,8 +54,24 @@ def test_fit_with_search_rounds(runner, fixtures, tmp_path):
 
 
 
-def test_robust_default_in_the_help_is_the_library_default(runner):
+def test_defaults_in_the_help_are_the_library_defaults(runner):
+    from pianofinger.learning.fit import SUCCESSION_SPREAD
     from pianofinger.learning.objective import ROBUST_SCALE
 
     result = runner.invoke(main, ["fit", "--help"])
-    assert f"(default {ROBUST_SCALE:g};" in " ".join(result.output.split())
+    text = " ".join(result.output.split())
+    assert f"(default {ROBUST_SCALE:g};" in text
+    assert f"succession price (default {SUCCESSION_SPREAD:g})" in text
+
+
+def test_fit_learns_succession_prices_unless_told_not_to(runner, fixtures, tmp_path):
+    scores = tmp_path / "scores"
+    scores.mkdir()
+    shutil.copy(fixtures / "fingered_scales.txt", scores / "031-1_fingering.txt")
+    for flag, priced in (("--successions", True), ("--no-successions", False)):
+        out = tmp_path / f"learned{flag}.toml"
+        result = runner.invoke(main, ["fit", str(scores), "-o", str(out), "--windows", "4", "--validation", "0",
+                                      "--jobs", "1", flag])
+        assert result.exit_code == 0, result.output + result.stderr
+        prices = load_params(out).succession_prices
+        assert bool(prices) is priced and min(prices.values(), default=0.0) >= 0.0

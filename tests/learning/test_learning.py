@@ -11,7 +11,15 @@ from pianofinger import load_piece
 from pianofinger.evaluator.params import DEFAULT_PARAMS, ModelParams
 from pianofinger.evaluator.passage import PassageEvaluator
 from pianofinger.hand import hand_model
-from pianofinger.learning.contrasts import FEATURE_NAMES, Contrast, hand_contrasts, run_contrasts, step_features
+from pianofinger.evaluator.succession import SUCCESSION_CLASSES
+from pianofinger.learning.contrasts import (
+    FEATURE_NAMES,
+    FINGER_FEATURES,
+    Contrast,
+    hand_contrasts,
+    run_contrasts,
+    step_features,
+)
 from pianofinger.learning.fit import params_with, split_validation, theta_of, training_files
 from pianofinger.learning.objective import Stacked, choice_loss, fit_theta, human_cheapest, window_losses
 from pianofinger.timeline import group_members
@@ -28,15 +36,19 @@ def scales(fixtures):
 def test_step_cost_is_linear_in_the_learned_parameters(scales, hand):
     """cost = theta . features + fixed, step by step, so the fit sees the costs the search does."""
     params = ModelParams(weak_finger_penalty=(0.2, 0.1, 0.3, 1.0, 1.5), weights={"path": 0.7},
-                         cost_weights={"weak_finger": 2.0, "posture": 0.1, "reach": 3e4})
+                         cost_weights={"weak_finger": 2.0, "posture": 0.1, "reach": 3e4, "succession": 3.0},
+                         succession_prices={name: 0.1 * (i % 7 + 1) for i, name in enumerate(SUCCESSION_CLASSES)})
     touches = scales.touches(hand)
     evaluator = PassageEvaluator(touches, hand, hand_model("M"), params)
     state = evaluator.start()
+    priced = 0
     for group in group_members(touches)[:8]:
         step = evaluator.extend(state, tuple(t.finger for t in group))
         features, fixed = step_features(step, evaluator.solver.cost_weights)
         assert step.cost == pytest.approx(theta_of(params) @ features + fixed, rel=1e-9, abs=1e-12)
+        priced += step.succession is not None
         state = step.state
+    assert priced == 7  # every group after the first is a single note after a single note
 
 
 def test_params_with_round_trips_theta():
@@ -54,7 +66,11 @@ def test_contrasts_of_a_fingered_scale(scales):
         assert 1 <= len(contrast.others) <= 4  # single notes: the other four fingers, less the infeasible
         assert np.all(np.isfinite(contrast.others))
         # the same touches are played either way, so the fingers' total time on keys is close
-        assert contrast.others[:, -5:].sum(axis=1) == pytest.approx(contrast.human[-5:].sum(), rel=0.3)
+        on_keys = [FEATURE_NAMES.index(name) for name in FINGER_FEATURES]
+        assert contrast.others[:, on_keys].sum(axis=1) == pytest.approx(contrast.human[on_keys].sum(), rel=0.3)
+        # and the same number of single-note successions
+        successions = slice(len(FEATURE_NAMES) - len(SUCCESSION_CLASSES), None)
+        assert np.all(contrast.others[:, successions].sum(axis=1) == contrast.human[successions].sum())
 
 
 def test_a_contrast_for_every_run_where_the_search_disagrees(scales):
@@ -129,6 +145,25 @@ def test_fit_finds_the_weights_that_make_human_choices_cheapest():
     assert human_cheapest(stacked, start) < 0.6
     assert human_cheapest(stacked, theta) > 0.9
     assert choice_loss(stacked, theta)[0] < choice_loss(stacked, start)[0]
+
+
+def test_fit_learns_signed_plain_weights_beside_the_positive_ones():
+    """Two extra features whose hidden weights are -2 and +2 (a bonus and a price), fitted as plain
+    numbers after the five positive weights; without_last fits the positive ones alone."""
+    rng = np.random.default_rng(11)
+    hidden = np.concatenate([HIDDEN, [-2.0, 2.0]])
+    items = []
+    for _ in range(400):
+        options = np.concatenate([rng.random((5, 5)), rng.integers(0, 2, (5, 2))], axis=1)
+        best = int(np.argmin(options @ hidden))
+        items.append(Contrast(options[best], np.delete(options, best, axis=0), 0.0, np.zeros(4), "synthetic"))
+    stacked = Stacked.of(items)
+    start = np.concatenate([np.ones(5), np.zeros(2)])
+    theta, _ = fit_theta(stacked, start, spread=3.0, linear=2, linear_spread=10.0)
+    assert theta[5] < -0.5 < 0.5 < theta[6] and np.all(theta[:5] > 0)
+    alone, _ = fit_theta(stacked.without_last(2, start), start[:5], spread=3.0)
+    assert human_cheapest(stacked, theta) > human_cheapest(stacked, np.concatenate([alone, [0.0, 0.0]])) + 0.1
+    assert np.allclose(stacked.without_last(2, theta).margins(theta[:5]), stacked.margins(theta))
 
 
 def test_training_files_leave_out_the_pig_test_set(tmp_path):
