@@ -71,8 +71,8 @@ def fit(sources, output, hand_size, params_file, windows, search_pieces, search_
             click.echo(f"Left out {skipped} files of the PIG test set (pieces 001-030)", err=True)
         result = fit_params(files, hand_size=hand_size, params=params, windows=windows, search_pieces=search_pieces,
                             search_rounds=search_rounds, validation=validation, spread=spread,
-                            successions=successions, jobs=jobs, progress=progress, **_robust_option(robust),
-                            **({} if succession_spread is None else {"succession_spread": succession_spread}))
+                            successions=successions, jobs=jobs, progress=progress,
+                            **_given_options(robust, succession_spread))
         write_atomic(output, params_to_toml(result.params))
     click.echo(f"{'windows':<18} {'count':>6} {'loss':>7} {'median':>7} {'human cheapest':>15}")
     parts = [("training", "train", result.train_contrasts)]
@@ -88,8 +88,12 @@ def fit(sources, output, hand_size, params_file, windows, search_pieces, search_
                f"in {result.seconds:.0f} s; parameters in {output}")
 
 
-def _robust_option(robust: float | None) -> dict:
-    """fit_params' keyword for --robust: the library's default when not given, None for 0."""
-    if robust is None:
-        return {}
-    return {"robust": robust or None}
+def _given_options(robust: float | None, succession_spread: float | None) -> dict:
+    """fit_params' keywords for the options given; those not given are left out, so the
+    library's defaults apply.  --robust 0 means the plain mean loss (None)."""
+    given = {}
+    if robust is not None:
+        given["robust"] = robust or None
+    if succession_spread is not None:
+        given["succession_spread"] = succession_spread
+    return given

@@ -32,8 +32,8 @@ from pianofinger.evaluator.params import ModelParams
 from pianofinger.evaluator.pose import PoseSolution, PoseSolver
 from pianofinger.evaluator.pose_cache import PoseCache, shared_pose_cache
 from pianofinger.evaluator.spans import flat_pair_spans, overspread_pair
-from pianofinger.evaluator.succession import SUCCESSION_CLASSES, succession_class
 from pianofinger.evaluator.states import IDLE, PUSH, SOUND, TOUCH_STATES, InfeasibleTouch, TouchPlan, plan_touch
+from pianofinger.evaluator.succession import SUCCESSION_CLASSES, succession_class
 from pianofinger.hand import HandModel
 from pianofinger.keyboard import key_center_x
 from pianofinger.timeline import group_members
@@ -221,8 +221,11 @@ class PassageEvaluator:
             return Step(new_state, 0.0, zero, plans=tuple(p for p in plans if p), raw=zero, touch_time=np.zeros(5))
         extra = np.zeros_like(self.solver.weights)
         extra[COST_TERMS["legato_break"].index] = legato_lost
-        succession = self._succession(k, state.plans, fingers)
-        if succession is not None:
+        succession = None
+        finger_before = self.succession_finger(state)
+        if finger_before is not None:
+            succession = succession_class(finger_before, self.groups[k - 1][0].pitch, fingers[0], group[0].pitch,
+                                          self.mirrored)
             extra[COST_TERMS["succession"].index] = self.succession_prices[succession]
         window = [p for p in previous_plans if p is not None] + [plans[f - 1] for f in fingers]
         samples = self._stretch_samples(k, previous_plans)
@@ -238,13 +241,14 @@ class PassageEvaluator:
         samples = [(min(landed, released), released - self.onsets[k])]
         return self._integrate(state, state, plans, samples, self.groups[k], np.zeros_like(self.solver.weights))
 
-    def _succession(self, k: int, plans, fingers) -> int | None:
-        """Class of the succession from group k-1 to group k when both are single notes."""
-        before, now = self.groups[k - 1], self.groups[k]
-        if len(before) != 1 or len(now) != 1:
+    def succession_finger(self, state: HandState) -> int | None:
+        """The finger on the last group placed when it and the next are single notes: what the
+        next step's succession price depends on; None otherwise."""
+        k = state.groups
+        if k == 0 or k >= len(self.groups) or len(self.groups[k - 1]) != 1 or len(self.groups[k]) != 1:
             return None
-        previous = next(p for p in plans if p is not None and p.index == before[0].index)
-        return succession_class(previous.finger, before[0].pitch, fingers[0], now[0].pitch, self.mirrored)
+        index = self.groups[k - 1][0].index
+        return next(p.finger for p in state.plans if p is not None and p.index == index)
 
     def _stretch_samples(self, k: int, previous_plans) -> list[tuple[float, float]]:
         """Sampled instants (s) and their weights (s) for the stretch from onset k-1 to onset k.

@@ -27,7 +27,9 @@ INTERVAL_BUCKETS = (
     ("+5+", 5, 200),
 )
 #: Every succession class, named "<finger><finger> <interval bucket>", e.g. "24 +3..+4".
-SUCCESSION_CLASSES = tuple(f"{a}{b} {name}" for a in range(1, 6) for b in range(1, 6) for name, _, _ in INTERVAL_BUCKETS)
+SUCCESSION_CLASSES = tuple(
+    f"{a}{b} {name}" for a in range(1, 6) for b in range(1, 6) for name, _, _ in INTERVAL_BUCKETS
+)
 _INDEX = {name: i for i, name in enumerate(SUCCESSION_CLASSES)}
 
 

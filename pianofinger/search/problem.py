@@ -90,16 +90,7 @@ class FingeringProblem:
             p.index if p is not None and p.t_idle > horizon else None for p in state.plans
         )
         last = state.last_sample[2] if state.last_sample is not None else None
-        return (k, recent, last, self._succession_from(state))
-
-    def _succession_from(self, state: HandState) -> int | None:
-        """The finger on the last group when it and the next are single notes: what the next
-        step's succession price depends on, however long ago that finger played."""
-        k = state.groups
-        if k == 0 or k >= len(self.groups) or len(self.groups[k - 1]) != 1 or len(self.groups[k]) != 1:
-            return None
-        index = self.groups[k - 1][0].index
-        return next(p.finger for p in state.plans if p is not None and p.index == index)
+        return (k, recent, last, self.evaluator.succession_finger(state))
 
     def dead_end(self) -> str:
         if not self._reasons:
