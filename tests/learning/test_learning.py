@@ -112,16 +112,20 @@ def test_choice_loss_gradient_matches_finite_differences(seed, robust):
 HIDDEN = np.array([5.0, 0.2, 1.0, 3.0, 0.1])
 
 
-def _hidden_choices(seed: int, count: int, outlier_every: int = 0) -> Stacked:
+def _hidden_choices(seed: int, count: int, outlier_every: int = 0, signed: tuple[float, ...] = ()) -> Stacked:
     """Synthetic contrasts of 5 options each whose human choice is the cheapest under HIDDEN;
-    with ``outlier_every`` n, every n-th human choice costs 40 more on feature 0."""
+    with ``outlier_every`` n, every n-th human choice costs 40 more on feature 0; ``signed``
+    adds a 0/1 feature per hidden weight given, after the five."""
     rng = np.random.default_rng(seed)
+    hidden = np.concatenate([HIDDEN, signed])
     items = []
     for k in range(count):
         options = rng.random((5, 5))
-        best = int(np.argmin(options @ HIDDEN))
+        if signed:
+            options = np.concatenate([options, rng.integers(0, 2, (5, len(signed)))], axis=1)
+        best = int(np.argmin(options @ hidden))
         outlier = outlier_every and k % outlier_every == 0
-        human = options[best] + (np.array([40.0, 0.0, 0.0, 0.0, 0.0]) if outlier else 0.0)
+        human = options[best] + (np.eye(len(hidden))[0] * 40.0 if outlier else 0.0)
         others = np.delete(options, best, axis=0)
         items.append(Contrast(human, others, 0.0, np.zeros(len(others)), "synthetic"))
     return Stacked.of(items)
@@ -150,14 +154,7 @@ def test_fit_finds_the_weights_that_make_human_choices_cheapest():
 def test_fit_learns_signed_plain_weights_beside_the_positive_ones():
     """Two extra features whose hidden weights are -2 and +2 (a bonus and a price), fitted as plain
     numbers after the five positive weights; without_last fits the positive ones alone."""
-    rng = np.random.default_rng(11)
-    hidden = np.concatenate([HIDDEN, [-2.0, 2.0]])
-    items = []
-    for _ in range(400):
-        options = np.concatenate([rng.random((5, 5)), rng.integers(0, 2, (5, 2))], axis=1)
-        best = int(np.argmin(options @ hidden))
-        items.append(Contrast(options[best], np.delete(options, best, axis=0), 0.0, np.zeros(4), "synthetic"))
-    stacked = Stacked.of(items)
+    stacked = _hidden_choices(11, 400, signed=(-2.0, 2.0))
     start = np.concatenate([np.ones(5), np.zeros(2)])
     theta, _ = fit_theta(stacked, start, spread=3.0, linear=2, linear_spread=10.0)
     assert theta[5] < -0.5 < 0.5 < theta[6] and np.all(theta[:5] > 0)
