@@ -66,10 +66,13 @@ COST_TERMS: dict[str, CostTerm] = {
     "succession": CostTerm(
         12, 1.0, "1", "learned price of each finger succession between consecutive single notes (ours; 0 in Kim's)"
     ),
+    "chord_shape": CostTerm(
+        13, 1.0, "1", "counted price of the fingers on each pair of neighbouring chord notes (ours; 0 in Kim's)"
+    ),
 }
 
-#: Terms the pose kernel computes (the rest come from the touch plans, the path of the wrist and the
-#: finger successions).
+#: Terms the pose kernel computes (the rest come from the touch plans, the path of the wrist, the
+#: finger successions and the chord fingerings).
 N_POSE_TERMS = 10
 
 TERM_NAMES = tuple(COST_TERMS)

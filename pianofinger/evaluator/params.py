@@ -80,6 +80,10 @@ class ModelParams:
     #: (:data:`pianofinger.evaluator.succession.SUCCESSION_CLASSES`); missing classes
     #: cost 0, as in Kim's model.  Learned by ``pianofinger fit``; never negative.
     succession_prices: dict[str, float] = field(default_factory=dict)
+    #: Price of each pair of neighbouring fingers in a chord, by class name
+    #: (:data:`pianofinger.evaluator.succession.CHORD_CLASSES`); missing classes cost 0, as
+    #: in Kim's model.  Counted by ``pianofinger fit``; never negative.
+    chord_prices: dict[str, float] = field(default_factory=dict)
 
     def weight(self, name: str) -> float:
         """Pose weight of cost term ``name`` (the table's default unless overridden)."""
@@ -92,6 +96,8 @@ class ModelParams:
         return float(self.cost_weights.get(name, self.weight(name)))
 
 
+#: The tables of learned prices by class name (each replaces the base's table whole when read).
+PRICE_TABLES = ("succession_prices", "chord_prices")
 #: The hand-set parameters: the field defaults above and the weights of the cost-term table.
 HAND_SET_PARAMS = ModelParams()
 #: Where the shipped parameters live: the cost weights learned from PIG pieces 031-150
@@ -103,10 +109,10 @@ def load_params(path, base: ModelParams | None = None) -> ModelParams:
     """Read a TOML file of parameters; keys are the field names of :class:`ModelParams`.
 
     Pose weights go in a ``[weights]`` table, cost weights in ``[cost_weights]``, the
-    prices of finger successions in ``[succession_prices]``.
-    What the file leaves out keeps its value in ``base`` (default: the shipped
-    :data:`DEFAULT_PARAMS`; weights are merged name by name, while a
-    ``[succession_prices]`` table replaces the base's prices whole).  Unknown keys are an error.
+    prices of finger successions in ``[succession_prices]`` and of chord fingerings in
+    ``[chord_prices]``.  What the file leaves out keeps its value in ``base`` (default: the
+    shipped :data:`DEFAULT_PARAMS`; weights are merged name by name, while a price table
+    replaces the base's prices whole).  Unknown keys are an error.
 
     Raises
     ------
@@ -114,7 +120,7 @@ def load_params(path, base: ModelParams | None = None) -> ModelParams:
         If the file is unreadable, not TOML, or names unknown parameters.
     """
     from pianofinger.evaluator.costs import COST_TERMS
-    from pianofinger.evaluator.succession import SUCCESSION_CLASSES
+    from pianofinger.evaluator.succession import CHORD_CLASSES, SUCCESSION_CLASSES
 
     path = Path(path)
     try:
@@ -127,10 +133,11 @@ def load_params(path, base: ModelParams | None = None) -> ModelParams:
     unknown = sorted(set(data) - set(names))
     if unknown:
         raise ParameterError(located(path, f"unknown parameters: {', '.join(unknown)}"))
-    has_prices = "succession_prices" in data
+    price_tables = [table for table in PRICE_TABLES if table in data]
     tables = {}
     for table, known, what in (("weights", COST_TERMS, "cost terms"), ("cost_weights", COST_TERMS, "cost terms"),
-                               ("succession_prices", SUCCESSION_CLASSES, "succession classes")):
+                               ("succession_prices", SUCCESSION_CLASSES, "succession classes"),
+                               ("chord_prices", CHORD_CLASSES, "chord classes")):
         given = data.pop(table, {})
         if not isinstance(given, dict):
             raise ParameterError(located(path, f"{table}: expected a [{table}] table"))
@@ -138,14 +145,15 @@ def load_params(path, base: ModelParams | None = None) -> ModelParams:
         if bad:
             raise ParameterError(located(path, f"unknown {what} in [{table}]: {', '.join(bad)}"))
         tables[table] = {name: _checked(path, f"{table}.{name}", value, 0.0) for name, value in given.items()}
-    negative = sorted(name for name, value in tables["succession_prices"].items() if value < 0)
-    if negative:
-        raise ParameterError(located(path, f"succession_prices must not be negative: {', '.join(negative)}"))
+    for table in PRICE_TABLES:
+        negative = sorted(name for name, value in tables[table].items() if value < 0)
+        if negative:
+            raise ParameterError(located(path, f"{table} must not be negative: {', '.join(negative)}"))
     values = {name: _checked(path, name, value, getattr(HAND_SET_PARAMS, name)) for name, value in data.items()}
     base = base if base is not None else DEFAULT_PARAMS
     merged = {table: {**getattr(base, table), **given} for table, given in tables.items()}
-    if has_prices:  # a price table stands whole: the classes it leaves out cost 0
-        merged["succession_prices"] = tables["succession_prices"]
+    for table in price_tables:  # a price table stands whole: the classes it leaves out cost 0
+        merged[table] = tables[table]
     return dataclasses.replace(base, **values, **merged)
 
 
@@ -174,7 +182,7 @@ def params_to_toml(params: ModelParams) -> str:
 
     lines = []
     for f in dataclasses.fields(ModelParams):
-        if f.name in ("weights", "cost_weights", "succession_prices"):
+        if f.name in ("weights", "cost_weights", *PRICE_TABLES):
             continue
         value = getattr(params, f.name)
         if isinstance(value, tuple):
@@ -185,8 +193,9 @@ def params_to_toml(params: ModelParams) -> str:
     lines += [f"{name} = {params.weight(name)!r}" for name in COST_TERMS]
     lines.append("\n[cost_weights]")
     lines += [f"{name} = {params.cost_weight(name)!r}" for name in COST_TERMS]
-    lines.append("\n[succession_prices]")
-    lines += [f'"{name}" = {value!r}' for name, value in params.succession_prices.items()]
+    for table in PRICE_TABLES:
+        lines.append(f"\n[{table}]")
+        lines += [f'"{name}" = {value!r}' for name, value in getattr(params, table).items()]
     return "\n".join(lines) + "\n"
 
 

@@ -33,7 +33,7 @@ from pianofinger.evaluator.pose import PoseSolution, PoseSolver
 from pianofinger.evaluator.pose_cache import PoseCache, shared_pose_cache
 from pianofinger.evaluator.spans import flat_pair_spans, overspread_pair
 from pianofinger.evaluator.states import IDLE, PUSH, SOUND, TOUCH_STATES, InfeasibleTouch, TouchPlan, plan_touch
-from pianofinger.evaluator.succession import SUCCESSION_CLASSES, succession_class
+from pianofinger.evaluator.succession import CHORD_CLASSES, SUCCESSION_CLASSES, chord_classes, succession_class
 from pianofinger.hand import HandModel
 from pianofinger.keyboard import key_center_x
 from pianofinger.timeline import group_members
@@ -168,6 +168,7 @@ class PassageEvaluator:
         self.onsets = [group[0].start for group in self.groups]
         self.cache = shared_pose_cache(model, params) if cache is None else cache
         self.succession_prices = np.array([params.succession_prices.get(name, 0.0) for name in SUCCESSION_CLASSES])
+        self.chord_prices = np.array([params.chord_prices.get(name, 0.0) for name in CHORD_CLASSES])
         self.solves = 0
         self.lookups = 0
 
@@ -216,10 +217,13 @@ class PassageEvaluator:
         except InfeasibleTouch as err:
             return _infeasible(f"{err} at {_where(group[0])}")
         new_state = HandState(groups=k + 1, plans=tuple(plans))
-        if k == 0:
-            zero = np.zeros_like(self.solver.weights)
-            return Step(new_state, 0.0, zero, plans=tuple(p for p in plans if p), raw=zero, touch_time=np.zeros(5))
         extra = np.zeros_like(self.solver.weights)
+        extra[COST_TERMS["chord_shape"].index] = self.chord_prices[
+            list(chord_classes(fingers, [t.pitch for t in group], self.mirrored))].sum()
+        if k == 0:
+            terms = self.solver.cost_weights * extra
+            return Step(new_state, float(terms.sum()), terms, plans=tuple(p for p in plans if p), raw=extra,
+                        touch_time=np.zeros(5))
         extra[COST_TERMS["legato_break"].index] = legato_lost
         succession = None
         finger_before = self.succession_finger(state)

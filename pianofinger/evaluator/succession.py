@@ -1,5 +1,5 @@
-"""Finger successions between consecutive single notes: the classes the learned succession prices are
-kept for.
+"""Finger successions between consecutive single notes, and neighbouring fingers in a chord: the
+classes the learned succession and chord prices are kept for.
 
 Kim's cost is the discomfort of the hand alone.  What it leaves out is what a
 pianist has learned to prefer among equally comfortable hands: the habits of a
@@ -12,6 +12,13 @@ ordered finger pair and the interval moved, bucketed.  The prices are learned
 The interval is counted in semitones away from the thumb's side of the hand:
 up for the right hand, down for the left (the left hand plays on the mirrored
 keyboard), so both hands share the classes.
+
+A chord may likewise pay a price for each pair of neighbouring notes, by
+class: the two fingers (thumb's side first) and the interval between the
+notes in semitones.  It prices what the annotators choose among chord
+fingerings the hand can span about equally well (an octave with 1-5 or 1-4,
+a sixth with 1-4 or 1-5); the prices are counted from fingered scores
+(:mod:`pianofinger.learning.chords`) and are 0 in Kim's model.
 """
 
 from __future__ import annotations
@@ -51,3 +58,33 @@ def succession_class(finger_from: int, pitch_from: int, finger_to: int, pitch_to
 def class_index(name: str) -> int:
     """Index of a succession class given by name; KeyError if there is none."""
     return _INDEX[name]
+
+
+#: Widest interval (semitones) between neighbouring chord notes with a class of its own; wider
+#: ones share the class of this one and up (named "13+").
+CHORD_WIDEST = 13
+#: Every class of neighbouring fingers in a chord, named "<finger><finger> chord <semitones>", thumb's
+#: side first, e.g. "15 chord 12" (an octave with thumb and little finger).
+CHORD_CLASSES = tuple(
+    f"{a}{b} chord {iv}{'+' if iv == CHORD_WIDEST else ''}"
+    for a in range(1, 6) for b in range(a + 1, 6) for iv in range(1, CHORD_WIDEST + 1)
+)
+_CHORD_PAIR = {(a, b): i for i, (a, b) in enumerate((a, b) for a in range(1, 6) for b in range(a + 1, 6))}
+
+
+def chord_class(finger_low: int, finger_high: int, semitones: int) -> int:
+    """Index in :data:`CHORD_CLASSES` of two neighbouring chord notes ``semitones`` apart,
+    ``finger_low`` on the one nearer the thumb; a unison counts as 1 semitone.  KeyError if
+    the fingers are not in hand order (``finger_low < finger_high``)."""
+    return _CHORD_PAIR[finger_low, finger_high] * CHORD_WIDEST + min(max(semitones, 1), CHORD_WIDEST) - 1
+
+
+def chord_classes(fingers, pitches, mirrored: bool) -> tuple[int, ...]:
+    """Classes (:data:`CHORD_CLASSES`) of the neighbouring notes of a chord, given its
+    ``fingers`` and MIDI ``pitches`` from low to high; ``mirrored`` for the left hand, whose
+    thumb plays the high side.  Empty for a single note; neighbours whose fingers are not in
+    hand order (a crossed chord, which the search never tries) have no class."""
+    pairs = list(zip(fingers, pitches))
+    if mirrored:
+        pairs.reverse()
+    return tuple(chord_class(fa, fb, abs(pb - pa)) for (fa, pa), (fb, pb) in zip(pairs, pairs[1:]) if fa < fb)

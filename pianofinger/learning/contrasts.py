@@ -30,10 +30,12 @@ from pianofinger.timeline import group_members
 from pianofinger.touches import Hand
 
 #: Terms whose weights are learned.  ``reach`` stays fixed (it keeps the touching
-#: fingertips on their keys, a constraint rather than a preference) and
+#: fingertips on their keys, a constraint rather than a preference), ``chord_shape`` too
+#: (its prices are counted beforehand, :mod:`~pianofinger.learning.chords`);
 #: ``weak_finger`` is learned per finger, as the penalties of FINGER_FEATURES; ``succession``
 #: is learned per class, as the prices of SUCCESSION_FEATURES.
-LEARNED_TERMS = tuple(name for name in TERM_NAMES if name not in ("reach", "weak_finger", "succession"))
+FIXED_TERMS = ("reach", "chord_shape")
+LEARNED_TERMS = tuple(name for name in TERM_NAMES if name not in (*FIXED_TERMS, "weak_finger", "succession"))
 #: Time (s) each finger, thumb first, spends touching a key.
 FINGER_FEATURES = tuple(f"finger_{d}" for d in range(1, 6))
 #: How many times each class of finger succession occurs.
@@ -43,7 +45,7 @@ SUCCESSION_FEATURES = tuple(f"succession {name}" for name in SUCCESSION_CLASSES)
 POSITIVE_FEATURES = LEARNED_TERMS + FINGER_FEATURES
 FEATURE_NAMES = POSITIVE_FEATURES + SUCCESSION_FEATURES
 _LEARNED_INDEX = np.array([COST_TERMS[name].index for name in LEARNED_TERMS])
-_FIXED_INDEX = np.array([COST_TERMS["reach"].index])
+_FIXED_INDEX = np.array([COST_TERMS[name].index for name in FIXED_TERMS])
 
 
 @dataclass(frozen=True)

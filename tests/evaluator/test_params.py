@@ -115,19 +115,29 @@ def test_unknown_parameter_names_the_file(tmp_path):
     assert str(path) in str(info.value)
 
 
-def test_succession_prices_round_trip_and_a_written_table_stands_whole(tmp_path):
-    prices = {"24 +3..+4": 0.125, "11 0": 0.0, "31 +1..+2": 2.5}
-    params = dataclasses.replace(HAND_SET_PARAMS, succession_prices=prices)
-    assert load_params(write(tmp_path, params_to_toml(params))).succession_prices == prices
-    base = dataclasses.replace(HAND_SET_PARAMS, succession_prices={"12 +1..+2": 1.0})
+PRICES = {
+    "succession_prices": ({"24 +3..+4": 0.125, "11 0": 0.0, "31 +1..+2": 2.5}, "12 +1..+2"),
+    "chord_prices": ({"15 chord 12": 0.125, "14 chord 12": 0.0, "23 chord 13+": 2.5}, "13 chord 4"),
+}
+
+
+@pytest.mark.parametrize("table", list(PRICES))
+def test_price_tables_round_trip_and_a_written_table_stands_whole(tmp_path, table):
+    prices, other = PRICES[table]
+    params = dataclasses.replace(HAND_SET_PARAMS, **{table: prices})
+    assert getattr(load_params(write(tmp_path, params_to_toml(params))), table) == prices
+    base = dataclasses.replace(HAND_SET_PARAMS, **{table: {other: 1.0}})
     # the hand-set parameters written out carry an empty table: no learned price creeps back in
-    assert load_params(write(tmp_path, params_to_toml(HAND_SET_PARAMS)), base=base).succession_prices == {}
-    assert load_params(write(tmp_path, "tip_speed = 0.3\n"), base=base).succession_prices == {"12 +1..+2": 1.0}
+    assert getattr(load_params(write(tmp_path, params_to_toml(HAND_SET_PARAMS)), base=base), table) == {}
+    assert getattr(load_params(write(tmp_path, "tip_speed = 0.3\n"), base=base), table) == {other: 1.0}
 
 
-@pytest.mark.parametrize("table, wrong", [('"24 +9" = 1.0', "24 +9"), ('"24 +3..+4" = -0.5', "24 +3..+4")])
-def test_bad_succession_prices_name_the_file(tmp_path, table, wrong):
-    path = write(tmp_path, f"[succession_prices]\n{table}\n", "prices.toml")
+@pytest.mark.parametrize("table, line, wrong", [
+    ("succession_prices", '"24 +9" = 1.0', "24 +9"), ("succession_prices", '"24 +3..+4" = -0.5', "24 +3..+4"),
+    ("chord_prices", '"51 chord 12" = 1.0', "51 chord 12"), ("chord_prices", '"15 chord 12" = -0.5', "15 chord 12"),
+])
+def test_bad_prices_name_the_file(tmp_path, table, line, wrong):
+    path = write(tmp_path, f"[{table}]\n{line}\n", "prices.toml")
     with pytest.raises(ParameterError, match=wrong.replace("+", r"\+").replace(".", r"\.")) as info:
         load_params(path)
     assert str(path) in str(info.value)

@@ -1,4 +1,4 @@
-"""Finger successions: their classes, and their prices in the cost of a passage."""
+"""Finger successions and chord fingerings: their classes, and their prices in the cost of a passage."""
 
 import dataclasses
 
@@ -7,11 +7,16 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
+from pianofinger.evaluator.costs import COST_TERMS
 from pianofinger.evaluator.params import HAND_SET_PARAMS
 from pianofinger.evaluator.passage import PassageEvaluator
 from pianofinger.evaluator.succession import (
+    CHORD_CLASSES,
+    CHORD_WIDEST,
     INTERVAL_BUCKETS,
     SUCCESSION_CLASSES,
+    chord_class,
+    chord_classes,
     class_index,
     interval_bucket,
     succession_class,
@@ -72,4 +77,45 @@ def test_a_succession_adds_its_price_times_the_cost_weight_to_the_step(hand):
     assert [s.succession for s in steps] == [None, class_index(name), None]  # chords have no succession
     assert steps[1].cost == pytest.approx(plain[1].cost + 0.5, rel=1e-12)
     assert steps[2].cost == pytest.approx(plain[2].cost, rel=1e-12)
-    assert np.allclose(steps[1].raw[:-1], plain[1].raw[:-1])
+    others = np.arange(len(COST_TERMS)) != COST_TERMS["succession"].index
+    assert np.allclose(steps[1].raw[others], plain[1].raw[others])
+
+
+def test_chord_classes_are_named_uniquely_by_finger_pair_in_hand_order_and_interval():
+    assert len(CHORD_CLASSES) == len(set(CHORD_CLASSES)) == 10 * CHORD_WIDEST
+    assert CHORD_CLASSES[chord_class(1, 5, 12)] == "15 chord 12"
+    assert CHORD_CLASSES[chord_class(2, 4, 30)] == CHORD_CLASSES[chord_class(2, 4, CHORD_WIDEST)] == "24 chord 13+"
+    assert CHORD_CLASSES[chord_class(3, 4, 0)] == "34 chord 1"
+
+
+@given(st.lists(st.integers(0, 11), min_size=1, max_size=4), st.integers(30, 60))
+def test_a_left_hand_chord_has_the_classes_of_the_mirrored_right_hand_chord(steps, low):
+    pitches = [low + sum(steps[:i]) for i in range(len(steps) + 1)]
+    fingers = list(range(1, len(pitches) + 1))[:5]
+    pitches = pitches[:len(fingers)]
+    mirrored = [2 * low - p for p in reversed(pitches)]  # the same chord reflected about the lowest note
+    right = chord_classes(fingers, pitches, mirrored=False)
+    assert len(right) == len(pitches) - 1
+    assert chord_classes(list(reversed(fingers)), mirrored, mirrored=True) == right
+
+
+def test_crossed_chord_fingers_have_no_class():
+    assert chord_classes((3, 2), (60, 64), mirrored=False) == ()
+    assert chord_classes((2, 3), (60, 64), mirrored=True) == ()
+
+
+@pytest.mark.parametrize("hand", list(Hand))
+def test_a_chord_adds_the_prices_of_its_neighbouring_fingers_times_the_cost_weight(hand):
+    pitches = [[60, 64, 67], [62], [60, 72]] if hand is Hand.RIGHT else [[53, 57, 60], [59], [48, 60]]
+    fingering = [(1, 3, 5), (2,), (1, 5)] if hand is Hand.RIGHT else [(5, 3, 1), (2,), (5, 1)]
+    touches = _touches(pitches, hand)
+    plain = _play(touches, fingering, HAND_SET_PARAMS, hand)
+    first = ("13 chord 4", "35 chord 3") if hand is Hand.RIGHT else ("13 chord 3", "35 chord 4")
+    prices = {first[0]: 0.25, first[1]: 0.5, "15 chord 12": 1.0, "14 chord 12": 8.0}
+    priced = dataclasses.replace(HAND_SET_PARAMS, chord_prices=prices, cost_weights={"chord_shape": 2.0})
+    steps = _play(touches, fingering, priced, hand)
+    assert steps[0].cost == pytest.approx(plain[0].cost + 2.0 * 0.75, rel=1e-12)  # the first group pays too
+    assert steps[1].cost == pytest.approx(plain[1].cost, rel=1e-12)  # a single note pays no chord price
+    assert steps[2].cost == pytest.approx(plain[2].cost + 2.0 * 1.0, rel=1e-12)
+    index = COST_TERMS["chord_shape"].index
+    assert [s.raw[index] for s in steps] == pytest.approx([0.75, 0.0, 1.0])
