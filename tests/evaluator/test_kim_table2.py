@@ -114,17 +114,7 @@ def test_piece_a_ranking_follows_kim():
     assert costs == sorted(costs), table("A")
 
 
-#: Why excerpt B fails with the learned weights: its last chord is (23) in Kim's result and (24) in his
-#: second choice, which the shipped weights price a hair lower (docs/learning.md).
-B_WITH_LEARNED_WEIGHTS = pytest.mark.xfail(
-    strict=True,
-    raises=AssertionError,
-    reason="not reproduced with the learned weights: (13)(24)(15)(24) costs 1.8495 against Kim's (13)(24)(15)(23) "
-    "1.8510 (with the weights before the succession prices 2.370 against 2.341)",
-)
-
-
-@pytest.mark.parametrize("piece", ["A", pytest.param("B", marks=B_WITH_LEARNED_WEIGHTS)])
+@pytest.mark.parametrize("piece", ["A", "B"])
 def test_the_papers_result_costs_least_with_the_learned_weights(piece):
     best = evaluate(piece, RESULT[piece], learned=True)
     others = [evaluate(piece, f, learned=True) for f in WRITTEN[piece] if f != RESULT[piece]]
@@ -138,7 +128,13 @@ def searched(piece: str) -> str:
     return "".join(f"({''.join(fingers[i:i + 2])})" for i in range(0, len(fingers), 2))
 
 
-@B_WITH_LEARNED_WEIGHTS
+@pytest.mark.xfail(
+    strict=True,
+    raises=AssertionError,
+    reason="not reproduced with the shipped parameters: the search gives (13)(24)(35)(45), 3.28 against 4.79 for "
+    "Kim's (13)(24)(15)(23), whose thumb and little finger on the minor third D4-F4 the annotators of PIG 031-150 "
+    "never chose (chord price 2.23; docs/learning.md)",
+)
 def test_the_search_gives_piece_b_kims_fingering():
     assert searched("B") == RESULT["B"]
 
