@@ -18,7 +18,6 @@ from pianofinger.timeline import group_members
 from pianofinger.touches import Hand
 
 
-
 @pytest.fixture
 def chords(fixtures):
     """Triads in the right hand (135 on C-E-G twice, on D-F-A; 125 on E-G-C), octaves in the
@@ -28,7 +27,7 @@ def chords(fixtures):
 
 def test_counts_take_neighbouring_fingers_thumb_side_first(chords):
     counts = chord_counts([chords])
-    expected = {("13 chord 4"): 2, "35 chord 3": 2, "13 chord 3": 1, "35 chord 4": 1, "12 chord 3": 1,
+    expected = {"13 chord 4": 2, "35 chord 3": 2, "13 chord 3": 1, "35 chord 4": 1, "12 chord 3": 1,
                 "25 chord 5": 1, "15 chord 12": 2, "14 chord 12": 1}
     assert {CHORD_CLASSES[i]: int(c) for i, c in enumerate(counts) if c} == expected  # G3 unfingered, D5 twice: none
 
