@@ -21,12 +21,13 @@ from pianofinger.touches import Hand, Touch, check_touches, make_piece
 MODEL = hand_model("M")
 
 
-def passage(notes, hand=Hand.RIGHT):
-    """Touches from (pitches, duration s, liaison) per onset group, one after another."""
+def passage(notes, hand=Hand.RIGHT, rest: float = 0.0):
+    """Touches from (pitches, duration s, liaison) per onset group, one after another, with
+    ``rest`` seconds of silence after each group."""
     touches, t = [], 0.0
     for pitches, duration, liaison in notes:
         touches += [Touch(0, p, t, t + duration, 0.6, liaison, hand) for p in pitches]
-        t += duration
+        t += duration + rest
     return check_touches(touches)
 
 
@@ -73,12 +74,13 @@ def test_uniform_cost_search_finds_the_exhaustive_minimum(notes):
 
 @settings(max_examples=5, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
 @given(st.lists(st.integers(57, 72), min_size=2, max_size=3), st.integers(0, 2**32 - 1))
-def test_uniform_cost_search_prices_successions_after_long_notes_exactly(pitches, seed):
-    # notes longer than REST_HORIZON_S: the finger on the last note drops out of the merge key's
-    # recent plans, but the next succession's price still depends on it
+def test_uniform_cost_search_prices_successions_after_rests_exactly(pitches, seed):
+    # rests longer than REST_HORIZON_S: the finger on the last note drops out of the merge key's
+    # recent plans (and out of its last sampled configuration), but the next succession's price
+    # still depends on it
     prices = np.random.default_rng(seed).uniform(0.0, 0.05, len(SUCCESSION_CLASSES))
     params = dataclasses.replace(DEFAULT_PARAMS, succession_prices=dict(zip(SUCCESSION_CLASSES, prices)))
-    touches = passage([([p], 1.5, 0.0) for p in pitches])
+    touches = passage([([p], 0.2, 0.0) for p in pitches], rest=1.3)
     expected = exhaustive_minimum(touches, params=params)
     (best,) = best_first(FingeringProblem(touches, Hand.RIGHT, MODEL, params, heuristic_weight=0.0), budget=None)
     assert math.isclose(best.cost, expected, rel_tol=1e-12, abs_tol=1e-12)
