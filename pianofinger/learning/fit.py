@@ -254,19 +254,20 @@ def fit_params(paths, *, hand_size="M", params: ModelParams | None = None, windo
     start = params or HAND_SET_PARAMS
     files, _ = training_files(paths)
     train, held = split_validation(files, validation)
+    positive = len(POSITIVE_FEATURES)  # theta holds these weights, then the succession prices
     theta0 = theta_of(start)
-    theta0[:len(POSITIVE_FEATURES)] = np.maximum(theta0[:len(POSITIVE_FEATURES)], _FLOOR)
+    theta0[:positive] = np.maximum(theta0[:positive], _FLOOR)
     start = params_with(start, theta0)
 
     def fit(stacked):
         if not successions:
             fixed = stacked.without_last(len(SUCCESSION_CLASSES), theta0)
-            theta, _ = fit_theta(fixed, theta0[:len(POSITIVE_FEATURES)], spread, robust)
-            return np.concatenate([theta, theta0[len(POSITIVE_FEATURES):]])
+            theta, _ = fit_theta(fixed, theta0[:positive], spread, robust)
+            return np.concatenate([theta, theta0[positive:]])
         theta, _ = fit_theta(stacked, theta0, spread, robust, linear=len(SUCCESSION_CLASSES),
                              linear_spread=succession_spread)
         # every single-note succession pays one price, so a common shift changes no choice
-        theta[len(POSITIVE_FEATURES):] -= theta[len(POSITIVE_FEATURES):].min()
+        theta[positive:] -= theta[positive:].min()
         return theta
 
     def report(stage):

@@ -90,9 +90,8 @@ def test_chord_classes_are_named_uniquely_by_finger_pair_in_hand_order_and_inter
 
 @given(st.lists(st.integers(0, 11), min_size=1, max_size=4), st.integers(30, 60))
 def test_a_left_hand_chord_has_the_classes_of_the_mirrored_right_hand_chord(steps, low):
-    pitches = [low + sum(steps[:i]) for i in range(len(steps) + 1)]
-    fingers = list(range(1, len(pitches) + 1))[:5]
-    pitches = pitches[:len(fingers)]
+    pitches = [low + sum(steps[:i]) for i in range(len(steps) + 1)]  # up to five notes
+    fingers = list(range(1, len(pitches) + 1))
     mirrored = [2 * low - p for p in reversed(pitches)]  # the same chord reflected about the lowest note
     right = chord_classes(fingers, pitches, mirrored=False)
     assert len(right) == len(pitches) - 1
