@@ -35,13 +35,14 @@ from ._common import HandSize, show_progress, user_errors, warnings_to_stderr
                    "interval); with --no-successions they keep their starting prices (hand-set: none).")
 @click.option("--succession-spread", type=click.FloatRange(min=0.001), default=None, metavar="NATS",
               help="Prior width of each succession price (default 0.1).")
-@click.option("--chords/--no-chords", default=True, show_default=True,
-              help="Count a price for each pair of neighbouring chord fingers (by interval) on the training "
-                   "scores; with --no-chords they keep their starting prices (hand-set: none).")
+@click.option("--counted/--no-counted", default=True, show_default=True,
+              help="Count a price for each pair of neighbouring chord fingers and for the fingers of two single "
+                   "notes with one between (each by interval) on the training scores; with --no-counted they keep "
+                   "their starting prices (hand-set: none).")
 @click.option("--jobs", "-j", type=click.IntRange(min=1), default=None, help="Worker processes (default: all cores).")
 @click.option("--quiet", "-q", is_flag=True, help="Print neither warnings nor progress.")
 def fit(sources, output, hand_size, params_file, windows, search_pieces, search_rounds, validation, spread, robust,
-        successions, succession_spread, chords, jobs, quiet):
+        successions, succession_spread, counted, jobs, quiet):
     """Learn the cost weights from fingered scores (PIG files, fingered MusicXML) in SOURCES.
 
     SOURCES are files or folders. PIG pieces 001-030, the test set, are always left
@@ -74,7 +75,7 @@ def fit(sources, output, hand_size, params_file, windows, search_pieces, search_
             click.echo(f"Left out {skipped} files of the PIG test set (pieces 001-030)", err=True)
         result = fit_params(files, hand_size=hand_size, params=params, windows=windows, search_pieces=search_pieces,
                             search_rounds=search_rounds, validation=validation, spread=spread,
-                            successions=successions, chords=chords, jobs=jobs, progress=progress,
+                            successions=successions, counted=counted, jobs=jobs, progress=progress,
                             **_given_options(robust, succession_spread))
         write_atomic(output, params_to_toml(result.params))
     click.echo(f"{'windows':<18} {'count':>6} {'loss':>7} {'median':>7} {'human cheapest':>15}")

@@ -69,6 +69,9 @@ COST_TERMS: dict[str, CostTerm] = {
     "chord_shape": CostTerm(
         13, 1.0, "1", "counted price of the fingers on each pair of neighbouring chord notes (ours; 0 in Kim's)"
     ),
+    "skip_succession": CostTerm(
+        14, 1.0, "1", "counted price of the fingers on two single notes with one between (ours; 0 in Kim's)"
+    ),
 }
 
 #: Terms the pose kernel computes (the rest come from the touch plans, the path of the wrist, the

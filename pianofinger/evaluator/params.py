@@ -84,6 +84,10 @@ class ModelParams:
     #: (:data:`pianofinger.evaluator.succession.CHORD_CLASSES`); missing classes cost 0, as
     #: in Kim's model.  Counted by ``pianofinger fit``; never negative.
     chord_prices: dict[str, float] = field(default_factory=dict)
+    #: Price of the fingers on two single notes with one single note between, by class name
+    #: (:data:`pianofinger.evaluator.succession.SKIP_CLASSES`); missing classes cost 0, as
+    #: in Kim's model.  Counted by ``pianofinger fit``; never negative.
+    skip_prices: dict[str, float] = field(default_factory=dict)
 
     def weight(self, name: str) -> float:
         """Pose weight of cost term ``name`` (the table's default unless overridden)."""
@@ -97,7 +101,7 @@ class ModelParams:
 
 
 #: The tables of learned prices by class name (each replaces the base's table whole when read).
-PRICE_TABLES = ("succession_prices", "chord_prices")
+PRICE_TABLES = ("succession_prices", "chord_prices", "skip_prices")
 #: The hand-set parameters: the field defaults above and the weights of the cost-term table.
 HAND_SET_PARAMS = ModelParams()
 #: Where the shipped parameters live: the cost weights learned from PIG pieces 031-150
@@ -109,8 +113,8 @@ def load_params(path, base: ModelParams | None = None) -> ModelParams:
     """Read a TOML file of parameters; keys are the field names of :class:`ModelParams`.
 
     Pose weights go in a ``[weights]`` table, cost weights in ``[cost_weights]``, the
-    prices of finger successions in ``[succession_prices]`` and of chord fingerings in
-    ``[chord_prices]``.  What the file leaves out keeps its value in ``base`` (default: the
+    prices of finger successions in ``[succession_prices]``, of chord fingerings in
+    ``[chord_prices]`` and of fingers two single notes apart in ``[skip_prices]``.  What the file leaves out keeps its value in ``base`` (default: the
     shipped :data:`DEFAULT_PARAMS`; weights are merged name by name, while a price table
     replaces the base's prices whole).  Unknown keys are an error.
 
@@ -120,7 +124,7 @@ def load_params(path, base: ModelParams | None = None) -> ModelParams:
         If the file is unreadable, not TOML, or names unknown parameters.
     """
     from pianofinger.evaluator.costs import COST_TERMS
-    from pianofinger.evaluator.succession import CHORD_CLASSES, SUCCESSION_CLASSES
+    from pianofinger.evaluator.succession import CHORD_CLASSES, SKIP_CLASSES, SUCCESSION_CLASSES
 
     path = Path(path)
     try:
@@ -137,7 +141,8 @@ def load_params(path, base: ModelParams | None = None) -> ModelParams:
     tables = {}
     for table, known, what in (("weights", COST_TERMS, "cost terms"), ("cost_weights", COST_TERMS, "cost terms"),
                                ("succession_prices", SUCCESSION_CLASSES, "succession classes"),
-                               ("chord_prices", CHORD_CLASSES, "chord classes")):
+                               ("chord_prices", CHORD_CLASSES, "chord classes"),
+                               ("skip_prices", SKIP_CLASSES, "skip classes")):
         given = data.pop(table, {})
         if not isinstance(given, dict):
             raise ParameterError(located(path, f"{table}: expected a [{table}] table"))

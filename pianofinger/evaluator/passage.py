@@ -33,7 +33,14 @@ from pianofinger.evaluator.pose import PoseSolution, PoseSolver
 from pianofinger.evaluator.pose_cache import PoseCache, shared_pose_cache
 from pianofinger.evaluator.spans import flat_pair_spans, overspread_pair
 from pianofinger.evaluator.states import IDLE, PUSH, SOUND, TOUCH_STATES, InfeasibleTouch, TouchPlan, plan_touch
-from pianofinger.evaluator.succession import CHORD_CLASSES, SUCCESSION_CLASSES, chord_classes, succession_class
+from pianofinger.evaluator.succession import (
+    CHORD_CLASSES,
+    SKIP_CLASSES,
+    SUCCESSION_CLASSES,
+    chord_classes,
+    skip_class,
+    succession_class,
+)
 from pianofinger.hand import HandModel
 from pianofinger.keyboard import key_center_x
 from pianofinger.timeline import group_members
@@ -169,6 +176,7 @@ class PassageEvaluator:
         self.cache = shared_pose_cache(model, params) if cache is None else cache
         self.succession_prices = np.array([params.succession_prices.get(name, 0.0) for name in SUCCESSION_CLASSES])
         self.chord_prices = np.array([params.chord_prices.get(name, 0.0) for name in CHORD_CLASSES])
+        self.skip_prices = np.array([params.skip_prices.get(name, 0.0) for name in SKIP_CLASSES])
         self.solves = 0
         self.lookups = 0
 
@@ -226,11 +234,14 @@ class PassageEvaluator:
                         touch_time=np.zeros(5))
         extra[COST_TERMS["legato_break"].index] = legato_lost
         succession = None
-        finger_before = self.succession_finger(state)
+        two_back, finger_before = self.succession_fingers(state)
         if finger_before is not None:
             succession = succession_class(finger_before, self.groups[k - 1][0].pitch, fingers[0], group[0].pitch,
                                           self.mirrored)
             extra[COST_TERMS["succession"].index] = self.succession_prices[succession]
+        if two_back is not None:
+            skip = skip_class(two_back, self.groups[k - 2][0].pitch, fingers[0], group[0].pitch, self.mirrored)
+            extra[COST_TERMS["skip_succession"].index] = self.skip_prices[skip]
         window = [p for p in previous_plans if p is not None] + [plans[f - 1] for f in fingers]
         samples = self._stretch_samples(k, previous_plans)
         return self._integrate(state, new_state, window, samples, group, extra, succession)
@@ -245,14 +256,24 @@ class PassageEvaluator:
         samples = [(min(landed, released), released - self.onsets[k])]
         return self._integrate(state, state, plans, samples, self.groups[k], np.zeros_like(self.solver.weights))
 
-    def succession_finger(self, state: HandState) -> int | None:
-        """The finger on the last group placed when it and the next are single notes: what the
-        next step's succession price depends on; None otherwise."""
+    def succession_fingers(self, state: HandState) -> tuple[int | None, int | None]:
+        """The fingers the next step's succession and skip prices depend on: on the group two
+        back, when it, the last group and the next are single notes, and on the last group,
+        when it and the next are single notes (each None otherwise)."""
         k = state.groups
         if k == 0 or k >= len(self.groups) or len(self.groups[k - 1]) != 1 or len(self.groups[k]) != 1:
-            return None
-        index = self.groups[k - 1][0].index
-        return next(p.finger for p in state.plans if p is not None and p.index == index)
+            return None, None
+        last = self._finger_on(state, self.groups[k - 1][0].index)
+        if k == 1 or len(self.groups[k - 2]) != 1:
+            return None, last
+        # a finger keeps its latest plan, so the note two back has none left only if the last
+        # note was played by the same finger
+        return self._finger_on(state, self.groups[k - 2][0].index) or last, last
+
+    @staticmethod
+    def _finger_on(state: HandState, index: int) -> int | None:
+        """The finger whose latest plan is touch ``index``, if any."""
+        return next((p.finger for p in state.plans if p is not None and p.index == index), None)
 
     def _stretch_samples(self, k: int, previous_plans) -> list[tuple[float, float]]:
         """Sampled instants (s) and their weights (s) for the stretch from onset k-1 to onset k.

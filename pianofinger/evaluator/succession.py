@@ -18,7 +18,14 @@ class: the two fingers (thumb's side first) and the interval between the
 notes in semitones.  It prices what the annotators choose among chord
 fingerings the hand can span about equally well (an octave with 1-5 or 1-4,
 a sixth with 1-4 or 1-5); the prices are counted from fingered scores
-(:mod:`pianofinger.learning.chords`) and are 0 in Kim's model.
+(:mod:`pianofinger.learning.counted`) and are 0 in Kim's model.
+
+A single note after two single notes may also pay a price for the fingers on
+it and on the note two before, by class: that ordered finger pair and the
+interval between those two notes in semitones, away from the thumb's side.  A
+succession sees one step; the skip sees where the hand is over three notes
+(1-2-3 against 1-2-1 up a third, where the middle step alone does not decide).
+These prices are counted too, and are 0 in Kim's model.
 """
 
 from __future__ import annotations
@@ -88,3 +95,33 @@ def chord_classes(fingers, pitches, mirrored: bool) -> tuple[int, ...]:
     if mirrored:
         pairs.reverse()
     return tuple(chord_class(fa, fb, abs(pb - pa)) for (fa, pa), (fb, pb) in zip(pairs, pairs[1:]) if fa < fb)
+
+
+#: Widest interval (semitones) between notes two apart with a class of its own; wider ones
+#: share the class of this one and beyond (named "+12+" and "-12-").
+SKIP_WIDEST = 12
+_SKIP_SPAN = 2 * SKIP_WIDEST + 1
+
+
+def _skip_interval_name(semitones: int) -> str:
+    if semitones == 0:
+        return "0"
+    beyond = "" if abs(semitones) < SKIP_WIDEST else ("+" if semitones > 0 else "-")
+    return f"{semitones:+d}{beyond}"
+
+
+#: Every class of fingers on two single notes with one single note between, named
+#: "<finger><finger> skip <semitones>", earlier note first, the interval signed away from
+#: the thumb, e.g. "13 skip +4" (thumb, then the middle finger a major third up).
+SKIP_CLASSES = tuple(
+    f"{a}{b} skip {_skip_interval_name(iv)}"
+    for a in range(1, 6) for b in range(1, 6) for iv in range(-SKIP_WIDEST, SKIP_WIDEST + 1)
+)
+
+
+def skip_class(finger_from: int, pitch_from: int, finger_to: int, pitch_to: int, mirrored: bool) -> int:
+    """Index in :data:`SKIP_CLASSES` of one finger (1-5) on MIDI pitch ``pitch_from`` and,
+    two single notes later, another on ``pitch_to``; ``mirrored`` for the left hand."""
+    semitones = (pitch_from - pitch_to) if mirrored else (pitch_to - pitch_from)
+    return ((finger_from - 1) * 5 + (finger_to - 1)) * _SKIP_SPAN + min(max(semitones, -SKIP_WIDEST),
+                                                                          SKIP_WIDEST) + SKIP_WIDEST

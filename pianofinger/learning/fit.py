@@ -13,9 +13,9 @@ search with those weights, every run of notes where it disagrees with the
 human becomes one more contrast (the human run against the searched one), and
 the weights are fitted again: the search's own mistakes, which local
 alternatives cannot show; ``search_rounds`` repeats this with the latest
-weights, keeping every round's runs.  The chord prices are counted on the
-training scores and put beside the fitted weights
-(:mod:`~pianofinger.learning.chords`).  A held-out part of the scores (whole
+weights, keeping every round's runs.  The chord and skip prices are counted on
+the training scores and put beside the fitted weights
+(:mod:`~pianofinger.learning.counted`).  A held-out part of the scores (whole
 pieces) measures the fit.  The PIG test pieces 001-030 are never read.
 """
 
@@ -34,7 +34,7 @@ import numpy as np
 from pianofinger.errors import PianofingerError, ScoreError, located
 from pianofinger.evaluator.params import HAND_SET_PARAMS, ModelParams
 from pianofinger.evaluator.succession import SUCCESSION_CLASSES
-from pianofinger.learning.chords import chord_counts, chord_prices
+from pianofinger.learning.counted import chord_prices, class_counts, skip_prices
 from pianofinger.learning.contrasts import (
     FEATURE_NAMES,
     LEARNED_TERMS,
@@ -204,7 +204,7 @@ def collect(function, files, *args, jobs=None, progress=None) -> dict[Path, list
 def fit_params(paths, *, hand_size="M", params: ModelParams | None = None, windows: int = 20,
                search_pieces: int = 0, search_rounds: int = 1, validation: float = 0.2, spread: float = 1.0,
                robust: float | None = ROBUST_SCALE, successions: bool = True,
-               succession_spread: float = SUCCESSION_SPREAD, chords: bool = True, jobs: int | None = None,
+               succession_spread: float = SUCCESSION_SPREAD, counted: bool = True, jobs: int | None = None,
                progress=None) -> FitResult:
     """Learn cost weights from the fingered scores under ``paths`` (see the module docstring).
 
@@ -237,10 +237,11 @@ def fit_params(paths, *, hand_size="M", params: ModelParams | None = None, windo
         starting values (0 for the hand-set parameters: Kim's cost alone).
     succession_spread : float
         Prior width (nats) of each succession price around its start.
-    chords : bool
-        Count the chord prices on the training scores (:mod:`~pianofinger.learning.chords`)
-        and put them beside the fitted weights (which are fitted with the starting chord
-        prices, none for the hand-set start); if false they keep their starting values.
+    counted : bool
+        Count the chord and skip prices on the training scores
+        (:mod:`~pianofinger.learning.counted`) and put them beside the fitted weights (which
+        are fitted with the starting chord and skip prices, none for the hand-set start); if
+        false they keep their starting values.
     progress : callable, optional
         ``progress(stage, done, total)`` as the scores are worked through; stage is
         ``"windows"`` or ``"search"``.
@@ -291,8 +292,10 @@ def fit_params(paths, *, hand_size="M", params: ModelParams | None = None, windo
             train_set = Stacked.of(local + runs)
             theta = fit(train_set)
     learned = _learned(start, theta, theta0, train_set)
-    if chords:
-        learned = dataclasses.replace(learned, chord_prices=chord_prices(chord_counts(train)))
+    if counted:
+        counts = class_counts(train)
+        learned = dataclasses.replace(learned, chord_prices=chord_prices(counts.chords),
+                                      skip_prices=skip_prices(counts.skips))
     return FitResult(
         learned, train, held, len(train_set.human),
         0 if held_set is None else len(held_set.human),

@@ -13,8 +13,8 @@ placed, the same recent touch plan of every finger (plans that ended more
 than :data:`REST_HORIZON_S` before the next onset no longer matter: the finger
 has rested and hovers above its next key) and the same configuration at the
 last sampled instant (which fixes the wrist the hand-motion term starts from),
-and, when the last group and the next are single notes, the same finger on the
-last (which fixes the price of the next succession).
+and, when the last groups and the next are single notes, the same fingers on the
+last two (which fix the prices of the next succession and skip).
 """
 
 from __future__ import annotations
@@ -90,7 +90,7 @@ class FingeringProblem:
             p.index if p is not None and p.t_idle > horizon else None for p in state.plans
         )
         last = state.last_sample[2] if state.last_sample is not None else None
-        return (k, recent, last, self.evaluator.succession_finger(state))
+        return (k, recent, last, self.evaluator.succession_fingers(state))
 
     def dead_end(self) -> str:
         if not self._reasons:

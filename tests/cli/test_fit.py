@@ -77,17 +77,17 @@ def test_fit_learns_succession_prices_unless_told_not_to(runner, fixtures, tmp_p
         assert bool(prices) is priced and min(prices.values(), default=0.0) >= 0.0
 
 
-def test_fit_counts_chord_prices_unless_told_not_to(runner, fixtures, tmp_path):
+def test_fit_counts_chord_and_skip_prices_unless_told_not_to(runner, fixtures, tmp_path):
     scores = tmp_path / "scores"
     scores.mkdir()
     shutil.copy(fixtures / "fingered_chords.txt", scores / "031-1_fingering.txt")
     shutil.copy(fixtures / "fingered_scales.txt", scores / "032-1_fingering.txt")
-    for flag, priced in (("--chords", True), ("--no-chords", False)):
+    for flag, priced in (("--counted", True), ("--no-counted", False)):
         out = tmp_path / f"learned{flag}.toml"
         result = runner.invoke(main, ["fit", str(scores), "-o", str(out), "--windows", "2", "--validation", "0",
                                       "--jobs", "1", "--no-successions", flag])
         assert result.exit_code == 0, result.output + result.stderr
-        prices = load_params(out).chord_prices
-        assert bool(prices) is priced
+        learned = load_params(out)
+        assert bool(learned.chord_prices) is priced and bool(learned.skip_prices) is priced
         if priced:  # 14 played an octave once, 15 twice: 14 costs more than 15, which is free
-            assert prices["14 chord 12"] > prices.get("15 chord 12", 0.0) == 0.0
+            assert learned.chord_prices["14 chord 12"] > learned.chord_prices.get("15 chord 12", 0.0) == 0.0

@@ -74,7 +74,8 @@ def test_table_is_consistent():
     assert default_weights().tolist() == [term.default_weight for term in COST_TERMS.values()]
     assert all(term.default_weight > 0 for term in COST_TERMS.values())
     assert N_POSE_TERMS <= len(COST_TERMS)
-    assert set(TERM_NAMES[N_POSE_TERMS:]) == {"legato_break", "hand_motion", "succession", "chord_shape"}
+    assert set(TERM_NAMES[N_POSE_TERMS:]) == {"legato_break", "hand_motion", "succession", "chord_shape",
+                                            "skip_succession"}
 
 
 def test_kernel_equals_numpy_reference_on_random_postures():

@@ -1,4 +1,4 @@
-"""Finger successions and chord fingerings: their classes, and their prices in the cost of a passage."""
+"""Finger successions, skips and chord fingerings: their classes, and their prices in the cost of a passage."""
 
 import dataclasses
 
@@ -14,11 +14,14 @@ from pianofinger.evaluator.succession import (
     CHORD_CLASSES,
     CHORD_WIDEST,
     INTERVAL_BUCKETS,
+    SKIP_CLASSES,
+    SKIP_WIDEST,
     SUCCESSION_CLASSES,
     chord_class,
     chord_classes,
     class_index,
     interval_bucket,
+    skip_class,
     succession_class,
 )
 from pianofinger.hand import hand_model
@@ -118,3 +121,44 @@ def test_a_chord_adds_the_prices_of_its_neighbouring_fingers_times_the_cost_weig
     assert steps[2].cost == pytest.approx(plain[2].cost + 2.0 * 1.0, rel=1e-12)
     index = COST_TERMS["chord_shape"].index
     assert [s.raw[index] for s in steps] == pytest.approx([0.75, 0.0, 1.0])
+
+
+def test_skip_classes_are_named_uniquely_by_finger_pair_and_signed_interval():
+    assert len(SKIP_CLASSES) == len(set(SKIP_CLASSES)) == 25 * (2 * SKIP_WIDEST + 1)
+    assert SKIP_CLASSES[skip_class(1, 60, 3, 64, mirrored=False)] == "13 skip +4"
+    assert SKIP_CLASSES[skip_class(2, 60, 1, 60, mirrored=False)] == "21 skip 0"
+    assert SKIP_CLASSES[skip_class(5, 80, 1, 60, mirrored=False)] == SKIP_CLASSES[skip_class(5, 72, 1, 60, False)]
+    assert SKIP_CLASSES[skip_class(5, 72, 1, 60, mirrored=False)] == "51 skip -12-"
+    assert SKIP_CLASSES[skip_class(1, 60, 5, 90, mirrored=False)] == "15 skip +12+"
+
+
+@given(st.integers(1, 5), st.integers(1, 5), st.integers(30, 90), st.integers(-20, 20))
+def test_a_left_hand_skip_has_the_class_of_the_mirrored_right_hand_skip(a, b, pitch, semitones):
+    assert skip_class(a, pitch, b, pitch - semitones, mirrored=True) == skip_class(a, pitch, b, pitch + semitones,
+                                                                                  mirrored=False)
+
+
+@pytest.mark.parametrize("hand", list(Hand))
+def test_a_skip_adds_its_price_times_the_cost_weight_to_the_third_single_note_only(hand):
+    # C E D F, then a chord and two single notes: skips at the third and fourth notes only
+    pitches = [[60], [64], [62], [65], [60, 67], [62], [64]]
+    fingering = [(1,), (3,), (2,), (4,), (1, 5), (2,), (3,)]
+    if hand is Hand.LEFT:
+        pitches = [[120 - p for p in reversed(group)] for group in pitches]
+        fingering = [tuple(reversed(f)) for f in fingering]
+    touches = _touches(pitches, hand)
+    plain = _play(touches, fingering, HAND_SET_PARAMS, hand)
+    prices = {"12 skip +2": 0.25, "34 skip +1": 0.5, "23 skip +2": 8.0}
+    priced = dataclasses.replace(HAND_SET_PARAMS, skip_prices=prices, cost_weights={"skip_succession": 2.0})
+    steps = _play(touches, fingering, priced, hand)
+    index = COST_TERMS["skip_succession"].index
+    assert [s.raw[index] for s in steps] == pytest.approx([0.0, 0.0, 0.25, 0.5, 0.0, 0.0, 0.0])
+    assert [s.cost - p.cost for s, p in zip(steps, plain)] == pytest.approx([0.0, 0.0, 0.5, 1.0, 0.0, 0.0, 0.0])
+
+
+def test_a_skip_over_a_repeated_finger_is_priced_from_that_finger():
+    # 2 on D, 2 again on C, then E: the finger two back is the one that played the middle note too
+    touches = _touches([[62], [60], [64]])
+    priced = dataclasses.replace(HAND_SET_PARAMS, skip_prices={"23 skip +2": 0.25})
+    steps = _play(touches, [(2,), (2,), (3,)], priced)
+    assert steps[2].raw[COST_TERMS["skip_succession"].index] == pytest.approx(0.25)

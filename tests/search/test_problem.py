@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 from pianofinger.evaluator.params import DEFAULT_PARAMS
 from pianofinger.evaluator.passage import PassageEvaluator
 from pianofinger.evaluator.spans import flat_pair_spans
-from pianofinger.evaluator.succession import SUCCESSION_CLASSES
+from pianofinger.evaluator.succession import SKIP_CLASSES, SUCCESSION_CLASSES
 from pianofinger.hand import hand_model
 from pianofinger.search import find_fingering, find_hand_fingering
 from pianofinger.search.astar import best_first
@@ -73,13 +73,17 @@ def test_uniform_cost_search_finds_the_exhaustive_minimum(notes):
 
 
 @settings(max_examples=5, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
-@given(st.lists(st.integers(57, 72), min_size=2, max_size=3), st.integers(0, 2**32 - 1))
-def test_uniform_cost_search_prices_successions_after_rests_exactly(pitches, seed):
-    # rests longer than REST_HORIZON_S: the finger on the last note drops out of the merge key's
-    # recent plans (and out of its last sampled configuration), but the next succession's price
-    # still depends on it
-    prices = np.random.default_rng(seed).uniform(0.0, 0.05, len(SUCCESSION_CLASSES))
-    params = dataclasses.replace(DEFAULT_PARAMS, succession_prices=dict(zip(SUCCESSION_CLASSES, prices)))
+@given(st.lists(st.integers(57, 72), min_size=3, max_size=4), st.integers(0, 2**32 - 1))
+def test_uniform_cost_search_prices_successions_and_skips_after_rests_exactly(pitches, seed):
+    # rests longer than REST_HORIZON_S: the fingers on the last two notes drop out of the merge
+    # key's recent plans, but the next succession's and skip's prices still depend on them (the
+    # last sampled configuration, in the key too, still shows the finger two notes back)
+    rng = np.random.default_rng(seed)
+    params = dataclasses.replace(
+        DEFAULT_PARAMS,
+        succession_prices=dict(zip(SUCCESSION_CLASSES, rng.uniform(0.0, 0.05, len(SUCCESSION_CLASSES)))),
+        skip_prices=dict(zip(SKIP_CLASSES, rng.uniform(0.0, 0.5, len(SKIP_CLASSES)))),
+    )
     touches = passage([([p], 0.2, 0.0) for p in pitches], rest=1.3)
     expected = exhaustive_minimum(touches, params=params)
     (best,) = best_first(FingeringProblem(touches, Hand.RIGHT, MODEL, params, heuristic_weight=0.0), budget=None)

@@ -1,0 +1,103 @@
+"""Chord and skip prices counted from fingered scores, and their place in the fit."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from pianofinger import load_piece
+from pianofinger.evaluator.costs import COST_TERMS
+from pianofinger.evaluator.params import ModelParams
+from pianofinger.evaluator.passage import PassageEvaluator
+from pianofinger.evaluator.succession import CHORD_CLASSES, SKIP_CLASSES, chord_class, skip_class
+from pianofinger.hand import hand_model
+from pianofinger.learning.counted import (
+    CHORD_PRICE_SCALE,
+    SKIP_PRICE_SCALE,
+    SMOOTHING,
+    chord_prices,
+    class_counts,
+    skip_prices,
+)
+from pianofinger.learning.contrasts import step_features
+from pianofinger.learning.fit import theta_of
+from pianofinger.timeline import group_members
+from pianofinger.touches import Hand
+
+
+@pytest.fixture
+def chords(fixtures):
+    """Triads in the right hand (135 on C-E-G twice, on D-F-A; 125 on E-G-C), octaves in the
+    left (15 twice, 14 once, one with G3 unfingered) and D5 struck twice by finger 2."""
+    return fixtures / "fingered_chords.txt"
+
+
+def test_counts_take_neighbouring_fingers_thumb_side_first(chords):
+    counts = class_counts([chords]).chords
+    expected = {"13 chord 4": 2, "35 chord 3": 2, "13 chord 3": 1, "35 chord 4": 1, "12 chord 3": 1,
+                "25 chord 5": 1, "15 chord 12": 2, "14 chord 12": 1}
+    assert {CHORD_CLASSES[i]: int(c) for i, c in enumerate(counts) if c} == expected  # G3 unfingered, D5 twice: none
+
+
+def test_the_commonest_pair_at_an_interval_is_free_and_rarer_ones_cost_more():
+    counts = np.zeros(len(CHORD_CLASSES))
+    counts[chord_class(1, 5, 12)] = 30
+    counts[chord_class(1, 4, 12)] = 10
+    prices = chord_prices(counts)
+    assert "15 chord 12" not in prices  # free
+    assert prices["14 chord 12"] == pytest.approx(CHORD_PRICE_SCALE * np.log((30 + SMOOTHING) / (10 + SMOOTHING)))
+    assert prices["14 chord 12"] < prices["25 chord 12"] == prices["12 chord 12"]  # never seen: dearest
+    assert min(prices.values()) > 0
+    assert chord_prices(counts, scale=2.0)["14 chord 12"] == pytest.approx(2.0 / CHORD_PRICE_SCALE
+                                                                            * prices["14 chord 12"])
+
+
+@pytest.fixture
+def melody(fixtures):
+    """Single notes in both hands: 123 1 up and, mirrored, down; then a chord, and single notes
+    with one unfingered (A4 in the right hand, G2 in the left)."""
+    return fixtures / "fingered_melody.txt"
+
+
+def test_skips_count_single_notes_two_apart_around_any_single_note(melody):
+    counts = class_counts([melody]).skips
+    # left hand mirrored: E3-C3 with 1-3 is "13 skip +4" as C4-E4 is in the right;
+    # B2-A2 with 1-2 counts (the unfingered G2 between them), G2-B2 does not
+    expected = {"13 skip +4": 2, "21 skip +3": 2, "55 skip +4": 1, "12 skip +2": 1}
+    assert {SKIP_CLASSES[i]: int(c) for i, c in enumerate(counts) if c} == expected
+
+
+def test_skip_prices_are_counted_per_interval_like_chord_prices():
+    counts = np.zeros(len(SKIP_CLASSES))
+    counts[skip_class(1, 60, 3, 64, mirrored=False)] = 40
+    counts[skip_class(2, 60, 4, 64, mirrored=False)] = 10
+    counts[skip_class(1, 60, 1, 62, mirrored=False)] = 5  # another interval: its own context
+    prices = skip_prices(counts)
+    assert "13 skip +4" not in prices and "11 skip +2" not in prices  # the commonest at each interval is free
+    assert prices["24 skip +4"] == pytest.approx(SKIP_PRICE_SCALE * np.log((40 + SMOOTHING) / (10 + SMOOTHING)))
+    assert prices["24 skip +4"] < prices["11 skip +4"] == prices["55 skip +4"]
+    assert prices["12 skip +2"] == pytest.approx(SKIP_PRICE_SCALE * np.log((5 + SMOOTHING) / SMOOTHING))
+
+
+@pytest.mark.parametrize("hand", list(Hand))
+@pytest.mark.parametrize("score, term", [("fingered_chords.txt", "chord_shape"),
+                                         ("fingered_melody.txt", "skip_succession")])
+def test_step_cost_stays_linear_in_the_learned_parameters_with_counted_prices(fixtures, score, term, hand):
+    piece = load_piece(fixtures / score)
+    counts = class_counts([fixtures / "fingered_chords.txt", fixtures / "fingered_melody.txt"])
+    counts.skips[skip_class(2, 60, 4, 64, mirrored=False)] += 10  # so that the melody's 13 up a third costs
+    params = ModelParams(chord_prices=chord_prices(counts.chords), skip_prices=skip_prices(counts.skips),
+                         cost_weights={"chord_shape": 2.0, "skip_succession": 3.0})
+    touches = piece.touches(hand)
+    evaluator = PassageEvaluator(touches, hand, hand_model("M"), params)
+    state, charged = evaluator.start(), 0.0
+    for group in group_members(touches)[:4]:
+        fingers = tuple(t.finger or 0 for t in group)
+        if 0 in fingers:
+            break
+        step = evaluator.extend(state, fingers)
+        features, fixed = step_features(step, evaluator.solver.cost_weights)
+        assert step.cost == pytest.approx(theta_of(params) @ features + fixed, rel=1e-9, abs=1e-12)
+        charged += step.terms[COST_TERMS[term].index]
+        state = step.state
+    assert charged > 0  # the rarer fingerings paid their prices, as a fixed part of the cost
