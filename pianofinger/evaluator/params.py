@@ -8,6 +8,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from pianofinger.errors import ParameterError, located
+from pianofinger.evaluator.succession import CHORD_CLASSES, SKIP_CLASSES, SUCCESSION_CLASSES
 
 
 def _five(*values: float) -> tuple[float, ...]:
@@ -100,8 +101,13 @@ class ModelParams:
         return float(self.cost_weights.get(name, self.weight(name)))
 
 
-#: The tables of learned prices by class name (each replaces the base's table whole when read).
-PRICE_TABLES = ("succession_prices", "chord_prices", "skip_prices")
+#: The tables of learned prices by class name (each replaces the base's table whole when read),
+#: with the classes each may name and what they are called in errors.
+PRICE_TABLES = {
+    "succession_prices": (SUCCESSION_CLASSES, "succession classes"),
+    "chord_prices": (CHORD_CLASSES, "chord classes"),
+    "skip_prices": (SKIP_CLASSES, "skip classes"),
+}
 #: The hand-set parameters: the field defaults above and the weights of the cost-term table.
 HAND_SET_PARAMS = ModelParams()
 #: Where the shipped parameters live: the cost weights learned from PIG pieces 031-150
@@ -114,9 +120,10 @@ def load_params(path, base: ModelParams | None = None) -> ModelParams:
 
     Pose weights go in a ``[weights]`` table, cost weights in ``[cost_weights]``, the
     prices of finger successions in ``[succession_prices]``, of chord fingerings in
-    ``[chord_prices]`` and of fingers two single notes apart in ``[skip_prices]``.  What the file leaves out keeps its value in ``base`` (default: the
-    shipped :data:`DEFAULT_PARAMS`; weights are merged name by name, while a price table
-    replaces the base's prices whole).  Unknown keys are an error.
+    ``[chord_prices]`` and of fingers two single notes apart in ``[skip_prices]``.  What
+    the file leaves out keeps its value in ``base`` (default: the shipped
+    :data:`DEFAULT_PARAMS`; weights are merged name by name, while a price table replaces
+    the base's prices whole).  Unknown keys are an error.
 
     Raises
     ------
@@ -124,7 +131,6 @@ def load_params(path, base: ModelParams | None = None) -> ModelParams:
         If the file is unreadable, not TOML, or names unknown parameters.
     """
     from pianofinger.evaluator.costs import COST_TERMS
-    from pianofinger.evaluator.succession import CHORD_CLASSES, SKIP_CLASSES, SUCCESSION_CLASSES
 
     path = Path(path)
     try:
@@ -139,10 +145,8 @@ def load_params(path, base: ModelParams | None = None) -> ModelParams:
         raise ParameterError(located(path, f"unknown parameters: {', '.join(unknown)}"))
     price_tables = [table for table in PRICE_TABLES if table in data]
     tables = {}
-    for table, known, what in (("weights", COST_TERMS, "cost terms"), ("cost_weights", COST_TERMS, "cost terms"),
-                               ("succession_prices", SUCCESSION_CLASSES, "succession classes"),
-                               ("chord_prices", CHORD_CLASSES, "chord classes"),
-                               ("skip_prices", SKIP_CLASSES, "skip classes")):
+    named = {"weights": (COST_TERMS, "cost terms"), "cost_weights": (COST_TERMS, "cost terms"), **PRICE_TABLES}
+    for table, (known, what) in named.items():
         given = data.pop(table, {})
         if not isinstance(given, dict):
             raise ParameterError(located(path, f"{table}: expected a [{table}] table"))
