@@ -123,5 +123,5 @@ def skip_class(finger_from: int, pitch_from: int, finger_to: int, pitch_to: int,
     """Index in :data:`SKIP_CLASSES` of one finger (1-5) on MIDI pitch ``pitch_from`` and,
     two single notes later, another on ``pitch_to``; ``mirrored`` for the left hand."""
     semitones = (pitch_from - pitch_to) if mirrored else (pitch_to - pitch_from)
-    return ((finger_from - 1) * 5 + (finger_to - 1)) * _SKIP_SPAN + min(max(semitones, -SKIP_WIDEST),
-                                                                          SKIP_WIDEST) + SKIP_WIDEST
+    clamped = min(max(semitones, -SKIP_WIDEST), SKIP_WIDEST)
+    return ((finger_from - 1) * 5 + (finger_to - 1)) * _SKIP_SPAN + clamped + SKIP_WIDEST
