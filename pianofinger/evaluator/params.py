@@ -32,6 +32,9 @@ class ModelParams:
     #: Push duration = push_constant / intensity (s).  0.0236 s = 3.0 s in MIDI
     #: velocity units / 127 gives 25-150 ms over the dynamic range (reference sheet, sec. 5).
     push_constant: float = 0.0236
+    #: Longest push (s): notes softer than push_constant / max_push (MIDI velocity 15) push no
+    #: slower, which keeps the key's descent in the measured 20-200 ms (reference sheet, G10).
+    max_push: float = 0.2
     #: Postfly duration (s), "rather short" (Kim, Sec. 3).
     postfly_duration: float = 0.03
     #: Fingertip rise during postfly (m).

@@ -1,7 +1,8 @@
 """Finger states per key touch and the fingertip paths they imply (Kim Sec. 3, Table 1, Fig. 1).
 
 A finger playing a touch goes idle -> prefly -> push -> sound-generate -> pull
--> postfly -> idle.  With Delta_push = c / intensity and Delta_pull = Delta_push:
+-> postfly -> idle.  With Delta_push = c / intensity (at most 200 ms: our
+bound, for the softest notes) and Delta_pull = Delta_push:
 
 - prefly starts when the time left, times the fingertip speed, just covers the
   distance to the key, and flies a parabola (higher when crossing a finger);
@@ -122,8 +123,8 @@ def contact_point(pitch: int, finger: int, params: ModelParams, mirrored: bool) 
 
 
 def push_duration(intensity: float, params: ModelParams) -> float:
-    """Delta_push = c / intensity (s)."""
-    return params.push_constant / intensity
+    """Delta_push = c / intensity (s), at most ``params.max_push``."""
+    return min(params.push_constant / intensity, params.max_push)
 
 
 def plan_touch(

@@ -69,9 +69,10 @@ def test_states_follow_each_other_in_order():
 
 def test_push_duration_is_monotone_and_in_the_measured_range():
     # reference sheet G10: key descent 20-200 ms over the dynamic range, faster when louder
-    intensities = np.linspace(16 / 127, 1.0, 50)
+    intensities = np.arange(1, 128) / 127  # every MIDI velocity
     durations = np.array([push_duration(v, P) for v in intensities])
-    assert np.all(np.diff(durations) < 0)
+    assert np.all(np.diff(durations) <= 0)
+    assert np.all(np.diff(durations[intensities >= 16 / 127]) < 0)  # strictly, above the softest
     assert 0.020 <= durations.min() and durations.max() <= 0.200
 
 
