@@ -30,7 +30,7 @@ class ModelParams:
     #: Fastest flight we accept (m/s); a finger that would need more cannot make it.
     max_tip_speed: float = 2.5
     #: Push duration = push_constant / intensity (s).  0.0236 s = 3.0 s in MIDI
-    #: velocity units / 127 gives 25-150 ms over the dynamic range (reference sheet, sec. 5).
+    #: velocity units / 127 gives 24-150 ms from velocity 127 down to 20 (reference sheet, sec. 5).
     push_constant: float = 0.0236
     #: Longest push (s): notes softer than push_constant / max_push (MIDI velocity 15) push no
     #: slower, which keeps the key's descent in the measured 20-200 ms (reference sheet, G10).

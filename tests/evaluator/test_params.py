@@ -14,6 +14,7 @@ from pianofinger.evaluator.params import (
     DEFAULT_PARAMS,
     HAND_SET_PARAMS,
     LEARNED_PARAMS_FILE,
+    PRICE_TABLES,
     ModelParams,
     load_params,
     params_to_toml,
@@ -118,7 +119,12 @@ def test_unknown_parameter_names_the_file(tmp_path):
 PRICES = {
     "succession_prices": ({"24 +3..+4": 0.125, "11 0": 0.0, "31 +1..+2": 2.5}, "12 +1..+2"),
     "chord_prices": ({"15 chord 12": 0.125, "14 chord 12": 0.0, "23 chord 13+": 2.5}, "13 chord 4"),
+    "skip_prices": ({"13 skip +4": 0.125, "11 skip 0": 0.0, "51 skip -12-": 2.5}, "12 skip +4"),
 }
+
+
+def test_every_price_table_is_exercised():
+    assert set(PRICES) == set(PRICE_TABLES)
 
 
 @pytest.mark.parametrize("table", list(PRICES))
@@ -135,6 +141,7 @@ def test_price_tables_round_trip_and_a_written_table_stands_whole(tmp_path, tabl
 @pytest.mark.parametrize("table, line, wrong", [
     ("succession_prices", '"24 +9" = 1.0', "24 +9"), ("succession_prices", '"24 +3..+4" = -0.5', "24 +3..+4"),
     ("chord_prices", '"51 chord 12" = 1.0', "51 chord 12"), ("chord_prices", '"15 chord 12" = -0.5', "15 chord 12"),
+    ("skip_prices", '"13 skip +13" = 1.0', "13 skip +13"), ("skip_prices", '"13 skip +4" = -0.5', "13 skip +4"),
 ])
 def test_bad_prices_name_the_file(tmp_path, table, line, wrong):
     path = write(tmp_path, f"[{table}]\n{line}\n", "prices.toml")
