@@ -49,6 +49,7 @@ class SearchStats:
     generated: int = 0
     merged: int = 0
     pruned: int = 0
+    skipped: int = 0
     pose_solves: int = 0
     pose_lookups: int = 0
     seconds: float = 0.0

@@ -22,6 +22,7 @@ model.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -177,6 +178,8 @@ class PassageEvaluator:
         self.succession_prices = np.array([params.succession_prices.get(name, 0.0) for name in SUCCESSION_CLASSES])
         self.chord_prices = np.array([params.chord_prices.get(name, 0.0) for name in CHORD_CLASSES])
         self.skip_prices = np.array([params.skip_prices.get(name, 0.0) for name in SKIP_CLASSES])
+        #: whether a step's prices are a lower bound of its cost (no term can lower it)
+        self._nonnegative = bool((self.solver.cost_weights >= 0).all())
         self.solves = 0
         self.lookups = 0
 
@@ -195,8 +198,13 @@ class PassageEvaluator:
             self.solves += 1
         return solution
 
-    def extend(self, state: HandState, fingers) -> Step:
-        """Play the next onset group with ``fingers`` (one per touch, low to high pitch)."""
+    def extend(self, state: HandState, fingers, bound: float = math.inf) -> Step | None:
+        """Play the next onset group with ``fingers`` (one per touch, low to high pitch).
+
+        Returns None, without solving a pose, when what the step costs whatever the poses
+        (its prices, lost legato and weak-finger time) is already ``bound`` or more: no other
+        term is negative, so the whole step would cost that much too (up to rounding).
+        """
         k = state.groups
         group = self.groups[k]
         if len(fingers) != len(group):
@@ -243,8 +251,23 @@ class PassageEvaluator:
             skip = skip_class(two_back, self.groups[k - 2][0].pitch, fingers[0], group[0].pitch, self.mirrored)
             extra[COST_TERMS["skip_succession"].index] = self.skip_prices[skip]
         window = [p for p in previous_plans if p is not None] + [plans[f - 1] for f in fingers]
-        samples = self._stretch_samples(k, previous_plans)
+        samples = [(t, configuration_at(t, window), weight) for t, weight in self._stretch_samples(k, previous_plans)]
+        if self._nonnegative and bound < math.inf and self._known_cost(extra, samples) >= bound:
+            return None
         return self._integrate(state, new_state, window, samples, group, extra, succession)
+
+    def _known_cost(self, extra: np.ndarray, samples) -> float:
+        """A lower bound of a step's cost from what needs no new pose: its prices and lost
+        legato (``extra``), the poses of its samples the cache holds, and the weak-finger
+        time of the others.  Only the hand-motion term, never negative, is left out."""
+        known = float(np.dot(self.solver.cost_weights, extra))
+        for _, config, weight in samples:
+            solution = self.cache.get(config.shape)
+            if solution is not None:
+                known += weight * self.solver.cost_rate(solution)
+            else:
+                known += weight * self.solver.touch_rate(config.touching)
+        return known
 
     def finish(self, state: HandState) -> Step:
         """Integrate the last stretch: from the last onset until its keys are released."""
@@ -253,7 +276,8 @@ class PassageEvaluator:
         last = [p for p in plans if p.index in self._indices(k)]
         landed = max(p.t_sound for p in last)
         released = max(t.end for t in self.groups[k])
-        samples = [(min(landed, released), released - self.onsets[k])]
+        t = min(landed, released)
+        samples = [(t, configuration_at(t, plans), released - self.onsets[k])]
         return self._integrate(state, state, plans, samples, self.groups[k], np.zeros_like(self.solver.weights))
 
     def succession_fingers(self, state: HandState) -> tuple[int | None, int | None]:
@@ -298,14 +322,14 @@ class PassageEvaluator:
 
     def _integrate(self, before: HandState, after: HandState, plans, samples, group, raw: np.ndarray,
                    succession: int | None = None) -> Step:
-        """Sum G over ``samples`` ((time, weight) pairs) and the terms of the wrist's path."""
+        """Sum G over ``samples`` ((time, configuration, weight) triples, in s) and the terms of the
+        wrist's path."""
         n = N_POSE_TERMS
         motion = COST_TERMS["hand_motion"].index
         last = before.last_sample
         seen = []
         touch_time = np.zeros(5)
-        for t, weight in samples:
-            config = configuration_at(t, plans)
+        for t, config, weight in samples:
             solution = self.shape_pose(config)
             if solution.residual > self.params.reach_tolerance:
                 return _infeasible(self._unreachable(config, solution, group))

@@ -73,6 +73,7 @@ RESTART_AZIMUTHS = (-0.35, 0.35, -0.6, 0.6)
 WRIST_TOP_SPEED = np.array([0.6, 0.6, 0.6, 6.0, 6.0, 6.0])
 #: Longest first step (m or rad) Powell tries along each unknown.
 _SCALES = np.array([0.03, 0.03, 0.03, 0.3, 0.3, 0.3, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5])
+WEAK_FINGER = COST_TERMS["weak_finger"].index
 
 
 def _weights(weight_of) -> np.ndarray:
@@ -94,7 +95,7 @@ class PoseSolver:
         # the weak-finger term does not depend on the pose (only on which digits touch), so
         # Powell is not given it: its relative stopping test would make poses depend on it
         self._minimised = self.weights.copy()
-        self._minimised[COST_TERMS["weak_finger"].index] = 0.0
+        self._minimised[WEAK_FINGER] = 0.0
         self._orient = np.asarray(params.orientation_weights, dtype=float)
         self._weak = np.asarray(params.weak_finger_penalty, dtype=float)
         # reach of a relaxed hand, wrist to each fingertip, for the start guess
@@ -102,6 +103,11 @@ class PoseSolver:
             [digit_pose(np.zeros(6), np.eye(3), model.bases[d], model.base_rotations[d], model.segments[d],
                         model.couplings, d == 0, model.neutral[d])[0][3] for d in range(5)]
         )
+
+    def touch_rate(self, touching: np.ndarray) -> float:
+        """The weighted weak-finger term (per second) while the ``touching`` digits (5,) touch:
+        the part of the cost rate no pose changes."""
+        return float(self.cost_weights[WEAK_FINGER] * self._weak[touching].sum())
 
     def cost_rate(self, solution: PoseSolution) -> float:
         """The integrand of a fingering's cost at a solved pose: the pose terms with their

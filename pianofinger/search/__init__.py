@@ -249,6 +249,7 @@ def _fingers_in_order(touches, fingers: dict) -> tuple:
 def _hand_result(hand, touches, fingers, shares, cost, warnings, others, counts, work, began):
     stats = SearchStats(
         expanded=counts.expanded, generated=counts.generated, merged=counts.merged, pruned=counts.pruned,
+        skipped=counts.skipped,
         pose_solves=work[0], pose_lookups=work[1],
         seconds=time.perf_counter() - began,
     )

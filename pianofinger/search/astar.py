@@ -6,12 +6,16 @@ never compared.  States with the same ``problem.key`` are interchangeable for
 the future: each key is expanded at most ``k`` times (once for the single best
 path, k times for the k best), which turns the search tree into a lattice.
 An optional budget bounds the expansions at each depth (the approximation that
-keeps the work linear in the length of the input).
+keeps the work linear in the length of the input).  Once a depth holds ``budget``
+merge keys cheaper than some f, no node at that depth with that f or more will
+ever be expanded; the problem is told so (``limit``) and may leave such
+successors unevaluated, which changes nothing but the work.
 """
 
 from __future__ import annotations
 
 import heapq
+import math
 from collections.abc import Hashable, Iterable
 from dataclasses import dataclass
 from itertools import count
@@ -26,8 +30,13 @@ class Problem(Protocol):
     def start(self) -> Any:
         """The initial state."""
 
-    def successors(self, state) -> Iterable[tuple[Any, Any, float]]:
-        """``(action, next_state, step_cost)`` for every feasible action."""
+    def successors(self, state, limit: float = math.inf) -> Iterable[tuple[Any, Any, float]]:
+        """``(action, next_state, step_cost)`` for every feasible action.
+
+        An action whose step cost plus its next state's heuristic is surely at least
+        ``limit`` will never be expanded: the problem may yield ``(action, None, inf)``
+        for it instead of working out its state.
+        """
 
     def is_goal(self, state) -> bool:
         """Whether ``state`` is complete."""
@@ -72,6 +81,7 @@ class SearchCounts:
     generated: int = 0
     merged: int = 0
     pruned: int = 0
+    skipped: int = 0
 
 
 def best_first(problem: Problem, k: int = 1, budget: int | None = None, counts: SearchCounts | None = None,
@@ -85,7 +95,8 @@ def best_first(problem: Problem, k: int = 1, budget: int | None = None, counts: 
         Number of complete solutions wanted.
     budget : int, optional
         Most nodes expanded at one depth; beyond it a depth's remaining nodes
-        are dropped (counted in ``counts.pruned``).  None: the exact search.
+        are dropped (counted in ``counts.pruned``); successors that could only be
+        dropped so are not evaluated (``counts.skipped``).  None: the exact search.
     counts : SearchCounts, optional
         Filled with the work done.
     progress : callable, optional
@@ -103,6 +114,9 @@ def best_first(problem: Problem, k: int = 1, budget: int | None = None, counts: 
     open_list = [(problem.heuristic(start), next(tie), Node(start, 0.0, None, None))]
     expansions: dict[Hashable, int] = {}
     per_depth: dict[int, int] = {}
+    # the least f pushed for each merge key at each depth (goals left out), for the limit
+    least_f: dict[int, dict[Hashable, float]] = {}
+    bounded = budget is not None and k == 1
     goals: list[Node] = []
     while open_list:
         _, _, node = heapq.heappop(open_list)
@@ -124,10 +138,31 @@ def best_first(problem: Problem, k: int = 1, budget: int | None = None, counts: 
             progress(depth)
         per_depth[depth] = per_depth.get(depth, 0) + 1
         counts.expanded += 1
-        for action, child, step in problem.successors(node.state):
+        limit = _expansion_limit(least_f.get(depth + 1), budget) - node.cost if bounded else math.inf
+        for action, child, step in problem.successors(node.state, limit):
+            if child is None:
+                counts.skipped += 1
+                continue
             counts.generated += 1
             g = node.cost + step
-            heapq.heappush(open_list, (g + problem.heuristic(child), next(tie), Node(child, g, node, action)))
+            f = g + problem.heuristic(child)
+            if bounded and not problem.is_goal(child):
+                level = least_f.setdefault(problem.depth(child), {})
+                child_key = problem.key(child)
+                level[child_key] = min(f, level.get(child_key, math.inf))
+            heapq.heappush(open_list, (f, next(tie), Node(child, g, node, action)))
     if not goals:
         raise NoFingeringError(problem.dead_end())
     return goals
+
+
+def _expansion_limit(level: dict[Hashable, float] | None, budget: int) -> float:
+    """The f from which a node at a depth is never expanded: the ``budget``-th least f of the
+    depth's merge keys (infinite while fewer keys are known).
+
+    Each of those keys is expanded once before any node of that f or more comes off the
+    heap (ties go to the node pushed first), which uses up the depth's budget.
+    """
+    if level is None or len(level) < budget:
+        return math.inf
+    return heapq.nsmallest(budget, level.values())[-1]

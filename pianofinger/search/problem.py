@@ -19,6 +19,7 @@ last two (which fix the prices of the next succession and skip).
 
 from __future__ import annotations
 
+import math
 from itertools import combinations
 
 import numpy as np
@@ -54,7 +55,7 @@ class FingeringProblem:
     def start(self) -> HandState:
         return self.evaluator.start()
 
-    def successors(self, state: HandState):
+    def successors(self, state: HandState, limit: float = math.inf):
         k = state.groups
         if k == len(self.groups):
             step = self.evaluator.finish(state)
@@ -63,8 +64,13 @@ class FingeringProblem:
             else:
                 self._reasons[k] = step.reason
             return
+        # the step costs at least its prices, so those alone can show it is never expanded
+        bound = limit - self.weight * self._left[k + 1] * self.params.average_touch_cost
         for fingers in self.choices(k):
-            step = self.evaluator.extend(state, fingers)
+            step = self.evaluator.extend(state, fingers, bound)
+            if step is None:
+                yield fingers, None, math.inf
+                continue
             if step.state is None:
                 self._reasons.setdefault(k, step.reason)
                 continue

@@ -1,6 +1,8 @@
 """The generic best-first search on toy graphs (no piano knowledge)."""
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from pianofinger.errors import NoFingeringError
 from pianofinger.search.astar import SearchCounts, best_first
@@ -9,19 +11,28 @@ from pianofinger.search.astar import SearchCounts, best_first
 class Graph:
     """A weighted directed graph as a search problem: states are node names."""
 
-    def __init__(self, edges, start, goal, h=None, depth=None):
+    def __init__(self, edges, start, goal, h=None, depth=None, use_limit=True):
         self.edges = edges
         self._start = start
         self.goal = goal
         self.h = h or {}
         self._depth = depth or {}
+        self.use_limit = use_limit
+        self.evaluated = []
+        self.expanded = []
 
     def start(self):
         return self._start
 
-    def successors(self, state):
+    def successors(self, state, limit=float("inf")):
+        self.expanded.append(state)
         for target, cost in self.edges.get(state, []):
-            yield f"{state}->{target}", target, cost
+            action = f"{state}->{target}"
+            if self.use_limit and cost + self.heuristic(target) >= limit:
+                yield action, None, float("inf")
+                continue
+            self.evaluated.append(action)
+            yield action, target, cost
 
     def is_goal(self, state):
         return state == self.goal
@@ -87,3 +98,49 @@ def test_budget_bounds_expansions_per_depth():
     bounded = best_first(Graph(edges, "s", "g", depth=depth), budget=2, counts=counts)[0]
     assert exact.cost == 7 and path_of(exact) == ["x4", "g"]
     assert bounded.cost == 10 and counts.expanded == 3 and counts.pruned == 3
+
+
+def test_successors_the_budget_would_drop_are_not_evaluated():
+    # budget 2: once a's children fill depth 2 with c1 (f 2) and c2 (f 3), b's dear child
+    # (f 2 + 5) could only come off the heap after both, when the budget is spent
+    edges = {"s": [("a", 1), ("b", 2)], "a": [("c1", 1), ("c2", 2), ("c3", 3)], "b": [("c4", 0.5), ("c5", 5)],
+             **{f"c{i}": [("g", 1)] for i in range(1, 6)}}
+    depth = {"s": 0, "a": 1, "b": 1, **{f"c{i}": 2 for i in range(1, 6)}, "g": 3}
+    counts = SearchCounts()
+    graph = Graph(edges, "s", "g", depth=depth)
+    (best,) = best_first(graph, budget=2, counts=counts)
+    assert "b->c5" not in graph.evaluated and "b->c4" in graph.evaluated
+    assert counts.skipped == 1
+    assert path_of(best) == ["a", "c1", "g"] and best.cost == 3
+
+
+layered = st.lists(  # edges between successive layers of up to 4 nodes: (from, to, cost) per layer
+    st.lists(st.tuples(st.integers(0, 3), st.integers(0, 3), st.integers(1, 9)), min_size=1, max_size=10),
+    min_size=2, max_size=4,
+)
+
+
+@settings(max_examples=200, deadline=None, derandomize=True)
+@given(layered, st.integers(1, 3), st.lists(st.integers(0, 5), min_size=4, max_size=4))
+def test_the_limit_changes_the_work_not_the_result(layers, budget, h):
+    edges, depth = {}, {"s": 0, "g": len(layers) + 1}
+    for i in range(4):
+        edges.setdefault("s", []).append((f"0.{i}", 1))
+    for layer, links in enumerate(layers):
+        for a, b, cost in links:
+            edges.setdefault(f"{layer}.{a}", []).append((f"{layer + 1}.{b}", cost))
+    for i in range(4):
+        edges.setdefault(f"{len(layers)}.{i}", []).append(("g", 1))
+    for name in ({n for targets in edges.values() for n, _ in targets} | set(edges)) - set(depth):
+        depth[name] = int(name.split(".")[0]) + 1
+    heuristic = {name: (len(layers) + 1 - depth[name]) * h[depth[name] % 4] for name in depth}
+    runs = []
+    for use_limit in (True, False):
+        counts = SearchCounts()
+        try:
+            graph = Graph(edges, "s", "g", heuristic, depth, use_limit)
+            (best,) = best_first(graph, budget=budget, counts=counts)
+            runs.append((graph.expanded, path_of(best), best.cost, counts.generated + counts.skipped))
+        except NoFingeringError:
+            runs.append(None)
+    assert runs[0] == runs[1]

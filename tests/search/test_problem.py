@@ -8,13 +8,14 @@ import numpy as np
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from pianofinger.errors import NoFingeringError
 from pianofinger.evaluator.params import DEFAULT_PARAMS
 from pianofinger.evaluator.passage import PassageEvaluator
 from pianofinger.evaluator.spans import flat_pair_spans
 from pianofinger.evaluator.succession import SKIP_CLASSES, SUCCESSION_CLASSES
 from pianofinger.hand import hand_model
 from pianofinger.search import find_fingering, find_hand_fingering
-from pianofinger.search.astar import best_first
+from pianofinger.search.astar import SearchCounts, best_first
 from pianofinger.search.problem import FingeringProblem
 from pianofinger.touches import Hand, Touch, check_touches, make_piece
 
@@ -88,6 +89,53 @@ def test_uniform_cost_search_prices_successions_and_skips_after_rests_exactly(pi
     expected = exhaustive_minimum(touches, params=params)
     (best,) = best_first(FingeringProblem(touches, Hand.RIGHT, MODEL, params, heuristic_weight=0.0), budget=None)
     assert math.isclose(best.cost, expected, rel_tol=1e-12, abs_tol=1e-12)
+
+
+class RecordingProblem(FingeringProblem):
+    """The fingering problem, recording the merge key of every state it expands; unless
+    ``use_limit``, it evaluates every successor, whatever the search's limit."""
+
+    use_limit = True
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self.expanded = []
+
+    def successors(self, state, limit=math.inf):
+        self.expanded.append(self.key(state))
+        return super().successors(state, limit if self.use_limit else math.inf)
+
+
+class UnlimitedProblem(RecordingProblem):
+    use_limit = False
+
+
+@settings(max_examples=3, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
+@given(st.lists(group, min_size=4, max_size=5))
+def test_steps_left_unevaluated_by_their_prices_change_nothing_but_the_work(notes):
+    touches = passage(notes)
+    runs = []
+    for kind in (RecordingProblem, UnlimitedProblem):
+        counts = SearchCounts()
+        problem = kind(touches, Hand.RIGHT, MODEL, DEFAULT_PARAMS)
+        try:
+            (best,) = best_first(problem, budget=2, counts=counts)
+        except NoFingeringError:
+            runs.append(None)
+            continue
+        runs.append((problem.expanded, best.path(), best.cost, counts.skipped))
+    if runs[0] is not None:
+        assert runs[1][3] == 0
+        assert runs[0][:3] == runs[1][:3]  # the same nodes expanded in the same order
+    else:
+        assert runs[1] is None
+
+
+def test_the_shipped_prices_leave_steps_of_a_scale_unevaluated():
+    touches = passage([([p], 0.25, 1.0) for p in (60, 62, 64, 65, 67, 69, 71, 72, 71, 69, 67, 65, 64, 62, 60)])
+    counts = SearchCounts()
+    best_first(FingeringProblem(touches, Hand.RIGHT, MODEL, DEFAULT_PARAMS), budget=12, counts=counts)
+    assert counts.skipped > 0
 
 
 def test_k_best_are_distinct_and_ordered():
@@ -166,7 +214,6 @@ def test_a_group_the_hand_cannot_play_on_from_is_left_out_not_the_groups_after_i
     # hand can play it but nothing after it): leaving out the next note does not help, so
     # that note is put back and the chord is left out instead
     import pianofinger.search as search
-    from pianofinger.errors import NoFingeringError
 
     real = search.best_first
 

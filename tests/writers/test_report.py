@@ -22,7 +22,7 @@ HANDS = ("right", "left")
 def fingering(fingering_of):
     """demo_minuet (both hands) with stats, a warning, an alternative and an unfingered touch."""
     built = fingering_of(load_piece(FIXTURES / "demo_minuet.musicxml"), lambda t: None if t.index == 2 else 1)
-    stats = SearchStats(expanded=10, generated=40, merged=5, pruned=2, pose_solves=30, pose_lookups=120,
+    stats = SearchStats(expanded=10, generated=40, merged=5, pruned=2, skipped=7, pose_solves=30, pose_lookups=120,
                         seconds=1.23456)
     right = replace(built.right, stats=stats, warnings=("measure 1: D5 left unfingered: test",),
                     alternatives=(((2,) * len(built.right.touches), 9.5),))
@@ -50,7 +50,7 @@ def test_document(fingering):
     assert totals["cost"] == pytest.approx(fingering.right.cost + fingering.left.cost)
     assert totals["right"]["cost"] + totals["left"]["cost"] == pytest.approx(totals["cost"])
     assert document["search"]["right"] == {
-        "expanded": 10, "generated": 40, "merged": 5, "pruned": 2, "pose_solves": 30, "pose_lookups": 120,
+        "expanded": 10, "generated": 40, "merged": 5, "pruned": 2, "skipped": 7, "pose_solves": 30, "pose_lookups": 120,
         "seconds": 1.235, "cache_hit_rate": 0.75,
     }
     assert document["search"]["left"]["cache_hit_rate"] == 0.0
