@@ -93,6 +93,28 @@ class Step:
 
 
 @dataclass(frozen=True, slots=True)
+class PendingStep:
+    """A step worked out up to its poses (:meth:`PassageEvaluator.prepare`).
+
+    ``state`` is the next state but for the wrist of its last sample (None): its
+    merge key and number of groups are already final.  ``known`` (a lower bound of
+    the step's cost) is what needs no new pose: the prices and lost legato in
+    ``extra``, the poses of the samples the cache holds and the weak-finger time of
+    the others; the hand-motion term and the other samples' pose terms, never
+    negative, are left out (minus infinity if some cost weight is negative).
+    ``samples`` are (time s, configuration, weight s) triples.
+    """
+
+    before: HandState
+    state: HandState
+    known: float
+    plans: list
+    samples: list
+    extra: np.ndarray
+    succession: int | None
+
+
+@dataclass(frozen=True, slots=True)
 class Configuration:
     """What the pose optimisation is given at one instant: targets of the non-idle digits.
 
@@ -178,7 +200,7 @@ class PassageEvaluator:
         self.succession_prices = np.array([params.succession_prices.get(name, 0.0) for name in SUCCESSION_CLASSES])
         self.chord_prices = np.array([params.chord_prices.get(name, 0.0) for name in CHORD_CLASSES])
         self.skip_prices = np.array([params.skip_prices.get(name, 0.0) for name in SKIP_CLASSES])
-        #: whether a step's prices are a lower bound of its cost (no term can lower it)
+        #: whether a step's known part is a lower bound of its cost (no term can lower it)
         self._nonnegative = bool((self.solver.cost_weights >= 0).all())
         self.solves = 0
         self.lookups = 0
@@ -198,13 +220,15 @@ class PassageEvaluator:
             self.solves += 1
         return solution
 
-    def extend(self, state: HandState, fingers, bound: float = math.inf) -> Step | None:
-        """Play the next onset group with ``fingers`` (one per touch, low to high pitch).
+    def extend(self, state: HandState, fingers) -> Step:
+        """Play the next onset group with ``fingers`` (one per touch, low to high pitch)."""
+        step = self.prepare(state, fingers)
+        return step if isinstance(step, Step) else self.complete(step)
 
-        Returns None, without solving a pose, when what the step costs whatever the poses
-        (its prices, lost legato and weak-finger time) is already ``bound`` or more: no other
-        term is negative, so the whole step would cost that much too (up to rounding).
-        """
+    def prepare(self, state: HandState, fingers) -> Step | PendingStep:
+        """:meth:`extend` up to the poses: the touch plans, the sampled configurations and the
+        prices of the step, and a lower bound of its cost (:class:`PendingStep`), or the
+        whole ``Step`` when it needs no pose (the first group) or is infeasible already."""
         k = state.groups
         group = self.groups[k]
         if len(fingers) != len(group):
@@ -252,14 +276,19 @@ class PassageEvaluator:
             extra[COST_TERMS["skip_succession"].index] = self.skip_prices[skip]
         window = [p for p in previous_plans if p is not None] + [plans[f - 1] for f in fingers]
         samples = [(t, configuration_at(t, window), weight) for t, weight in self._stretch_samples(k, previous_plans)]
-        if self._nonnegative and bound < math.inf and self._known_cost(extra, samples) >= bound:
-            return None
-        return self._integrate(state, new_state, window, samples, group, extra, succession)
+        last_t, last_config, _ = samples[-1]
+        stand_in = HandState(new_state.groups, new_state.plans, (last_t, None, last_config.key))
+        known = self._known_cost(extra, samples) if self._nonnegative else -math.inf
+        return PendingStep(state, stand_in, known, window, samples, extra, succession)
+
+    def complete(self, pending: PendingStep) -> Step:
+        """Solve the poses of a prepared step and integrate its cost."""
+        group = self.groups[pending.before.groups]
+        return self._integrate(pending.before, pending.state, pending.plans, pending.samples, group, pending.extra,
+                               pending.succession)
 
     def _known_cost(self, extra: np.ndarray, samples) -> float:
-        """A lower bound of a step's cost from what needs no new pose: its prices and lost
-        legato (``extra``), the poses of its samples the cache holds, and the weak-finger
-        time of the others.  Only the hand-motion term, never negative, is left out."""
+        """The part of a step's cost that needs no new pose (:attr:`PendingStep.known`)."""
         known = float(np.dot(self.solver.cost_weights, extra))
         for _, config, weight in samples:
             solution = self.cache.get(config.shape)

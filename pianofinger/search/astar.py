@@ -6,17 +6,20 @@ never compared.  States with the same ``problem.key`` are interchangeable for
 the future: each key is expanded at most ``k`` times (once for the single best
 path, k times for the k best), which turns the search tree into a lattice.
 An optional budget bounds the expansions at each depth (the approximation that
-keeps the work linear in the length of the input).  Once a depth holds ``budget``
-merge keys cheaper than some f, no node at that depth with that f or more will
-ever be expanded; the problem is told so (``limit``) and may leave such
-successors unevaluated, which changes nothing but the work.
+keeps the work linear in the length of the input).
+
+A successor may come :class:`Deferred`: a stand-in state and a lower bound of its
+step cost, its real cost worked out only when it first reaches the top of the heap
+(and then pushed again).  One dropped by a merge or the budget before that is never
+worked out.  Deferring changes the work, not the result: nodes are expanded in the
+same order (up to equal costs), since a deferred node comes off the heap before its
+real cost could.
 """
 
 from __future__ import annotations
 
 import heapq
-import math
-from collections.abc import Hashable, Iterable
+from collections.abc import Callable, Hashable, Iterable
 from dataclasses import dataclass
 from itertools import count
 from typing import Any, Protocol
@@ -30,13 +33,9 @@ class Problem(Protocol):
     def start(self) -> Any:
         """The initial state."""
 
-    def successors(self, state, limit: float = math.inf) -> Iterable[tuple[Any, Any, float]]:
-        """``(action, next_state, step_cost)`` for every feasible action.
-
-        An action whose step cost plus its next state's heuristic is surely at least
-        ``limit`` will never be expanded: the problem may yield ``(action, None, inf)``
-        for it instead of working out its state.
-        """
+    def successors(self, state) -> Iterable[tuple[Any, Any, float]]:
+        """``(action, next_state, step_cost)`` for every feasible action; ``next_state`` may
+        be :class:`Deferred`, and then ``step_cost`` is its lower bound."""
 
     def is_goal(self, state) -> bool:
         """Whether ``state`` is complete."""
@@ -55,13 +54,27 @@ class Problem(Protocol):
 
 
 @dataclass(frozen=True, slots=True)
+class Deferred:
+    """A successor whose step cost is not yet worked out.
+
+    ``state`` stands in for the next state: its key, depth and heuristic must be the
+    real one's, and it is never a goal.  ``complete()`` returns the real
+    ``(next_state, step_cost)``, or None if the action turns out infeasible.
+    """
+
+    state: Any
+    complete: Callable[[], tuple[Any, float] | None]
+
+
+@dataclass(frozen=True, slots=True)
 class Node:
-    """A state and the path that reached it."""
+    """A state and the path that reached it (``cost``, a lower bound while ``pending``)."""
 
     state: Any
     cost: float
     parent: Node | None
     action: Any
+    pending: Callable[[], tuple[Any, float] | None] | None = None
 
     def path(self) -> list:
         """The actions from the start to this node."""
@@ -81,6 +94,7 @@ class SearchCounts:
     generated: int = 0
     merged: int = 0
     pruned: int = 0
+    #: deferred successors merged or pruned before their cost was worked out
     skipped: int = 0
 
 
@@ -95,8 +109,9 @@ def best_first(problem: Problem, k: int = 1, budget: int | None = None, counts: 
         Number of complete solutions wanted.
     budget : int, optional
         Most nodes expanded at one depth; beyond it a depth's remaining nodes
-        are dropped (counted in ``counts.pruned``); successors that could only be
-        dropped so are not evaluated (``counts.skipped``).  None: the exact search.
+        are dropped (counted in ``counts.pruned``).  None: the exact search.
+        Deferred successors merged or dropped before their cost was worked out are
+        also counted in ``counts.skipped``.
     counts : SearchCounts, optional
         Filled with the work done.
     progress : callable, optional
@@ -114,15 +129,25 @@ def best_first(problem: Problem, k: int = 1, budget: int | None = None, counts: 
     open_list = [(problem.heuristic(start), next(tie), Node(start, 0.0, None, None))]
     expansions: dict[Hashable, int] = {}
     per_depth: dict[int, int] = {}
-    # the least f pushed for each merge key at each depth (goals left out), for the limit
-    least_f: dict[int, dict[Hashable, float]] = {}
-    bounded = budget is not None and k == 1
     goals: list[Node] = []
     while open_list:
         _, _, node = heapq.heappop(open_list)
         key = problem.key(node.state)
         if expansions.get(key, 0) >= k:
             counts.merged += 1
+            counts.skipped += node.pending is not None
+            continue
+        if node.pending is not None:
+            if budget is not None and per_depth.get(problem.depth(node.state), 0) >= budget:
+                counts.pruned += 1
+                counts.skipped += 1
+                continue
+            done = node.pending()
+            if done is not None:
+                child, step = done
+                g = node.parent.cost + step
+                worked_out = Node(child, g, node.parent, node.action)
+                heapq.heappush(open_list, (g + problem.heuristic(child), next(tie), worked_out))
             continue
         expansions[key] = expansions.get(key, 0) + 1
         if problem.is_goal(node.state):
@@ -138,31 +163,14 @@ def best_first(problem: Problem, k: int = 1, budget: int | None = None, counts: 
             progress(depth)
         per_depth[depth] = per_depth.get(depth, 0) + 1
         counts.expanded += 1
-        limit = _expansion_limit(least_f.get(depth + 1), budget) - node.cost if bounded else math.inf
-        for action, child, step in problem.successors(node.state, limit):
-            if child is None:
-                counts.skipped += 1
-                continue
+        for action, child, step in problem.successors(node.state):
             counts.generated += 1
             g = node.cost + step
-            f = g + problem.heuristic(child)
-            if bounded and not problem.is_goal(child):
-                level = least_f.setdefault(problem.depth(child), {})
-                child_key = problem.key(child)
-                level[child_key] = min(f, level.get(child_key, math.inf))
-            heapq.heappush(open_list, (f, next(tie), Node(child, g, node, action)))
+            if isinstance(child, Deferred):
+                successor = Node(child.state, g, node, action, child.complete)
+            else:
+                successor = Node(child, g, node, action)
+            heapq.heappush(open_list, (g + problem.heuristic(successor.state), next(tie), successor))
     if not goals:
         raise NoFingeringError(problem.dead_end())
     return goals
-
-
-def _expansion_limit(level: dict[Hashable, float] | None, budget: int) -> float:
-    """The f from which a node at a depth is never expanded: the ``budget``-th least f of the
-    depth's merge keys (infinite while fewer keys are known).
-
-    Each of those keys is expanded once before any node of that f or more comes off the
-    heap (ties go to the node pushed first), which uses up the depth's budget.
-    """
-    if level is None or len(level) < budget:
-        return math.inf
-    return heapq.nsmallest(budget, level.values())[-1]

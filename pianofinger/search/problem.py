@@ -19,15 +19,16 @@ last two (which fix the prices of the next succession and skip).
 
 from __future__ import annotations
 
-import math
+from functools import partial
 from itertools import combinations
 
 import numpy as np
 
 from pianofinger.evaluator.params import ModelParams
-from pianofinger.evaluator.passage import HandState, PassageEvaluator
+from pianofinger.evaluator.passage import HandState, PassageEvaluator, PendingStep
 from pianofinger.evaluator.spans import overspread_pair
 from pianofinger.hand import HandModel
+from pianofinger.search.astar import Deferred
 from pianofinger.touches import Hand, Touch
 
 #: A finger's last touch still shapes the future if it ended less than this long (s)
@@ -55,7 +56,7 @@ class FingeringProblem:
     def start(self) -> HandState:
         return self.evaluator.start()
 
-    def successors(self, state: HandState, limit: float = math.inf):
+    def successors(self, state: HandState):
         k = state.groups
         if k == len(self.groups):
             step = self.evaluator.finish(state)
@@ -64,17 +65,22 @@ class FingeringProblem:
             else:
                 self._reasons[k] = step.reason
             return
-        # the step costs at least its prices, so those alone can show it is never expanded
-        bound = limit - self.weight * self._left[k + 1] * self.params.average_touch_cost
         for fingers in self.choices(k):
-            step = self.evaluator.extend(state, fingers, bound)
-            if step is None:
-                yield fingers, None, math.inf
-                continue
-            if step.state is None:
+            step = self.evaluator.prepare(state, fingers)
+            if isinstance(step, PendingStep):
+                # the poses wait until the search takes the step up (it may drop it before)
+                yield fingers, Deferred(step.state, partial(self._complete, step)), step.known
+            elif step.state is None:
                 self._reasons.setdefault(k, step.reason)
-                continue
-            yield fingers, step.state, step.cost
+            else:
+                yield fingers, step.state, step.cost
+
+    def _complete(self, pending: PendingStep):
+        step = self.evaluator.complete(pending)
+        if step.state is None:
+            self._reasons.setdefault(pending.before.groups, step.reason)
+            return None
+        return step.state, step.cost
 
     def is_goal(self, state) -> bool:
         return isinstance(state, _Finished)

@@ -1,38 +1,43 @@
 """The generic best-first search on toy graphs (no piano knowledge)."""
 
+from functools import partial
+
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from pianofinger.errors import NoFingeringError
-from pianofinger.search.astar import SearchCounts, best_first
+from pianofinger.search.astar import Deferred, SearchCounts, best_first
 
 
 class Graph:
     """A weighted directed graph as a search problem: states are node names."""
 
-    def __init__(self, edges, start, goal, h=None, depth=None, use_limit=True):
+    def __init__(self, edges, start, goal, h=None, depth=None, defer=False):
         self.edges = edges
         self._start = start
         self.goal = goal
         self.h = h or {}
         self._depth = depth or {}
-        self.use_limit = use_limit
+        self.defer = defer  # deferred successors come with half their cost as the lower bound
         self.evaluated = []
         self.expanded = []
 
     def start(self):
         return self._start
 
-    def successors(self, state, limit=float("inf")):
+    def successors(self, state):
         self.expanded.append(state)
         for target, cost in self.edges.get(state, []):
             action = f"{state}->{target}"
-            if self.use_limit and cost + self.heuristic(target) >= limit:
-                yield action, None, float("inf")
-                continue
-            self.evaluated.append(action)
-            yield action, target, cost
+            if self.defer and target != self.goal:
+                yield action, Deferred(target, partial(self._evaluate, action, target, cost)), cost / 2
+            else:
+                yield action, *self._evaluate(action, target, cost)
+
+    def _evaluate(self, action, target, cost):
+        self.evaluated.append(action)
+        return target, cost
 
     def is_goal(self, state):
         return state == self.goal
@@ -100,18 +105,30 @@ def test_budget_bounds_expansions_per_depth():
     assert bounded.cost == 10 and counts.expanded == 3 and counts.pruned == 3
 
 
-def test_successors_the_budget_would_drop_are_not_evaluated():
-    # budget 2: once a's children fill depth 2 with c1 (f 2) and c2 (f 3), b's dear child
-    # (f 2 + 5) could only come off the heap after both, when the budget is spent
-    edges = {"s": [("a", 1), ("b", 2)], "a": [("c1", 1), ("c2", 2), ("c3", 3)], "b": [("c4", 0.5), ("c5", 5)],
+def test_deferred_successors_the_budget_drops_are_never_worked_out():
+    # budget 2: c1 (f 2) and c2 (f 2.5) are expanded at depth 2 before b's child c5 (f 3.5,
+    # at least 2.75) comes off the heap, so c5 is dropped unevaluated; c4 (f 2.7, at least
+    # 2.35) is worked out first, then dropped
+    edges = {"s": [("a", 1), ("b", 2)], "a": [("c1", 1), ("c2", 1.5), ("c3", 3)], "b": [("c4", 0.7), ("c5", 1.5)],
              **{f"c{i}": [("g", 1)] for i in range(1, 6)}}
     depth = {"s": 0, "a": 1, "b": 1, **{f"c{i}": 2 for i in range(1, 6)}, "g": 3}
     counts = SearchCounts()
-    graph = Graph(edges, "s", "g", depth=depth)
+    graph = Graph(edges, "s", "g", depth=depth, defer=True)
     (best,) = best_first(graph, budget=2, counts=counts)
     assert "b->c5" not in graph.evaluated and "b->c4" in graph.evaluated
-    assert counts.skipped == 1
+    assert counts.skipped == 1 and counts.pruned == 2
     assert path_of(best) == ["a", "c1", "g"] and best.cost == 3
+
+
+def test_a_deferred_successor_whose_state_was_expanded_is_merged_unevaluated():
+    # m is reached through a (cost 2) and, dearer, through b (3.5, at least 2.75, so it comes
+    # off the heap before the goal at 3): the second is never worked out
+    edges = {"s": [("a", 1), ("b", 2)], "a": [("m", 1)], "b": [("m", 1.5)], "m": [("g", 1)]}
+    counts = SearchCounts()
+    graph = Graph(edges, "s", "g", defer=True)
+    (best,) = best_first(graph, counts=counts)
+    assert best.cost == 3 and "b->m" not in graph.evaluated
+    assert counts.merged == 1 and counts.skipped == 1
 
 
 layered = st.lists(  # edges between successive layers of up to 4 nodes: (from, to, cost) per layer
@@ -121,26 +138,26 @@ layered = st.lists(  # edges between successive layers of up to 4 nodes: (from, 
 
 
 @settings(max_examples=200, deadline=None, derandomize=True)
-@given(layered, st.integers(1, 3), st.lists(st.integers(0, 5), min_size=4, max_size=4))
-def test_the_limit_changes_the_work_not_the_result(layers, budget, h):
+@given(layered, st.sampled_from([None, 1, 2, 3]), st.lists(st.integers(0, 5), min_size=4, max_size=4),
+       st.integers(1, 2))
+def test_deferring_changes_the_work_not_the_result(layers, budget, h, k):
     edges, depth = {}, {"s": 0, "g": len(layers) + 1}
     for i in range(4):
-        edges.setdefault("s", []).append((f"0.{i}", 1))
+        edges.setdefault("s", []).append((f"0.{i}", 1 + i / 8))
     for layer, links in enumerate(layers):
-        for a, b, cost in links:
-            edges.setdefault(f"{layer}.{a}", []).append((f"{layer + 1}.{b}", cost))
+        for a, b, cost in links:  # costs made distinct, so no two paths tie
+            edges.setdefault(f"{layer}.{a}", []).append((f"{layer + 1}.{b}", cost + (a + 4 * b) / 64 / 4 ** layer))
     for i in range(4):
         edges.setdefault(f"{len(layers)}.{i}", []).append(("g", 1))
     for name in ({n for targets in edges.values() for n, _ in targets} | set(edges)) - set(depth):
         depth[name] = int(name.split(".")[0]) + 1
     heuristic = {name: (len(layers) + 1 - depth[name]) * h[depth[name] % 4] for name in depth}
     runs = []
-    for use_limit in (True, False):
-        counts = SearchCounts()
+    for defer in (True, False):
+        graph = Graph(edges, "s", "g", heuristic, depth, defer)
         try:
-            graph = Graph(edges, "s", "g", heuristic, depth, use_limit)
-            (best,) = best_first(graph, budget=budget, counts=counts)
-            runs.append((graph.expanded, path_of(best), best.cost, counts.generated + counts.skipped))
+            nodes = best_first(graph, k=k, budget=budget)
+            runs.append((graph.expanded, [(path_of(n), n.cost) for n in nodes]))
         except NoFingeringError:
             runs.append(None)
     assert runs[0] == runs[1]

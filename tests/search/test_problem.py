@@ -15,7 +15,7 @@ from pianofinger.evaluator.spans import flat_pair_spans
 from pianofinger.evaluator.succession import SKIP_CLASSES, SUCCESSION_CLASSES
 from pianofinger.hand import hand_model
 from pianofinger.search import find_fingering, find_hand_fingering
-from pianofinger.search.astar import SearchCounts, best_first
+from pianofinger.search.astar import Deferred, SearchCounts, best_first
 from pianofinger.search.problem import FingeringProblem
 from pianofinger.touches import Hand, Touch, check_touches, make_piece
 
@@ -93,29 +93,35 @@ def test_uniform_cost_search_prices_successions_and_skips_after_rests_exactly(pi
 
 class RecordingProblem(FingeringProblem):
     """The fingering problem, recording the merge key of every state it expands; unless
-    ``use_limit``, it evaluates every successor, whatever the search's limit."""
+    ``defer``, it works out every successor's cost at once."""
 
-    use_limit = True
+    defer = True
 
     def __init__(self, *args, **kwargs):
         super().__init__(*args, **kwargs)
         self.expanded = []
 
-    def successors(self, state, limit=math.inf):
+    def successors(self, state):
         self.expanded.append(self.key(state))
-        return super().successors(state, limit if self.use_limit else math.inf)
+        for fingers, child, step in super().successors(state):
+            if isinstance(child, Deferred) and not self.defer:
+                done = child.complete()
+                if done is None:
+                    continue
+                child, step = done
+            yield fingers, child, step
 
 
-class UnlimitedProblem(RecordingProblem):
-    use_limit = False
+class EagerProblem(RecordingProblem):
+    defer = False
 
 
 @settings(max_examples=3, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
 @given(st.lists(group, min_size=4, max_size=5))
-def test_steps_left_unevaluated_by_their_prices_change_nothing_but_the_work(notes):
+def test_deferred_poses_change_nothing_but_the_work(notes):
     touches = passage(notes)
     runs = []
-    for kind in (RecordingProblem, UnlimitedProblem):
+    for kind in (RecordingProblem, EagerProblem):
         counts = SearchCounts()
         problem = kind(touches, Hand.RIGHT, MODEL, DEFAULT_PARAMS)
         try:
@@ -131,11 +137,25 @@ def test_steps_left_unevaluated_by_their_prices_change_nothing_but_the_work(note
         assert runs[1] is None
 
 
-def test_the_shipped_prices_leave_steps_of_a_scale_unevaluated():
+def test_a_scale_leaves_poses_unsolved_that_the_search_drops():
     touches = passage([([p], 0.25, 1.0) for p in (60, 62, 64, 65, 67, 69, 71, 72, 71, 69, 67, 65, 64, 62, 60)])
     counts = SearchCounts()
     best_first(FingeringProblem(touches, Hand.RIGHT, MODEL, DEFAULT_PARAMS), budget=12, counts=counts)
     assert counts.skipped > 0
+
+
+def test_a_prepared_step_knows_a_lower_bound_and_its_merge_key():
+    touches = passage([([p], 0.25, 1.0) for p in (60, 64, 62, 65)])
+    evaluator = PassageEvaluator(touches, Hand.RIGHT, MODEL, DEFAULT_PARAMS)
+    problem = FingeringProblem(touches, Hand.RIGHT, MODEL, DEFAULT_PARAMS, evaluator=evaluator)
+    state = evaluator.extend(evaluator.start(), (1,)).state
+    for fingers in [(2,), (3,)]:
+        state = evaluator.extend(state, fingers).state
+    for fingers in [(1,), (2,), (4,), (5,)]:
+        pending = evaluator.prepare(state, fingers)
+        step = evaluator.complete(pending)
+        assert 0.0 < pending.known <= step.cost
+        assert problem.key(pending.state) == problem.key(step.state)
 
 
 def test_k_best_are_distinct_and_ordered():
