@@ -44,23 +44,24 @@ def segment_evaluations(touches, groups: int) -> tuple[int, float, PassageEvalua
 
 
 def search_segment_rate(piece) -> tuple[int, float]:
-    """Segment evaluations (``PassageEvaluator.extend`` calls) and seconds of a whole search of
-    both hands of ``piece`` in one process, from a cold pose cache."""
+    """Segment evaluations (``PassageEvaluator.complete`` calls: the steps whose poses the
+    search worked out) and seconds of a whole search of both hands of ``piece`` in one
+    process, from a cold pose cache."""
     calls = [0]
-    extend = PassageEvaluator.extend
+    complete = PassageEvaluator.complete
 
-    def counted(self, state, fingers):
+    def counted(self, pending):
         calls[0] += 1
-        return extend(self, state, fingers)
+        return complete(self, pending)
 
     reset_shared_pose_cache()
-    PassageEvaluator.extend = counted
+    PassageEvaluator.complete = counted
     try:
         began = time.perf_counter()
         find_fingering(piece, respect_printed=False, jobs=1)
         return calls[0], time.perf_counter() - began
     finally:
-        PassageEvaluator.extend = extend
+        PassageEvaluator.complete = complete
 
 
 def greedy_fingering(touches, evaluator: PassageEvaluator) -> list[int]:

@@ -8,6 +8,12 @@ whose keys lie farther apart than the two fingers can span flat are pruned
 before any kinematics.  The heuristic is ``weight * touches left * average
 cost per touch`` (Kim, Sec. 2); weight 0 gives uniform-cost search.
 
+Successors come :class:`~pianofinger.search.astar.Deferred`: their touch plans,
+sampled configurations and merge key are worked out at once, their poses
+(nearly all of the work) only if the search takes them up, and until then the
+part of their cost known without new poses stands in as a lower bound
+(:meth:`~pianofinger.evaluator.passage.PassageEvaluator.prepare`).
+
 Two nodes merge when their futures are the same: same number of groups
 placed, the same recent touch plan of every finger (plans that ended more
 than :data:`REST_HORIZON_S` before the next onset no longer matter: the finger
