@@ -73,6 +73,7 @@ RESTART_AZIMUTHS = (-0.35, 0.35, -0.6, 0.6)
 WRIST_TOP_SPEED = np.array([0.6, 0.6, 0.6, 6.0, 6.0, 6.0])
 #: Longest first step (m or rad) Powell tries along each unknown.
 _SCALES = np.array([0.03, 0.03, 0.03, 0.3, 0.3, 0.3, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5])
+#: Index of the weak-finger term in the weight vectors.
 WEAK_FINGER = COST_TERMS["weak_finger"].index
 
 
