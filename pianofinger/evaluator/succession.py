@@ -6,8 +6,10 @@ pianist has learned to prefer among equally comfortable hands: the habits of a
 school, the coupling of the ring finger to its neighbours that the hand model
 does not simulate.  So a fingering may also pay a price for each succession of
 one finger to the next between two consecutive single notes, by class: the
-ordered finger pair and the interval moved, bucketed.  The prices are learned
-(``pianofinger fit``, docs/learning.md) and are 0 in Kim's model.
+ordered finger pair, the interval moved, bucketed, and the colours of the two
+keys (a thumb from a white key onto a black one is not the same habit as
+between two white keys).  The prices are learned (``pianofinger fit``,
+docs/learning.md) and are 0 in Kim's model.
 
 The interval is counted in semitones away from the thumb's side of the hand:
 up for the right hand, down for the left (the left hand plays on the mirrored
@@ -30,6 +32,8 @@ These prices are counted too, and are 0 in Kim's model.
 
 from __future__ import annotations
 
+from pianofinger.keyboard import is_black
+
 #: Buckets of the interval (semitones, positive away from the thumb): (name, lowest, highest).
 INTERVAL_BUCKETS = (
     ("-5+", -200, -5),
@@ -40,9 +44,12 @@ INTERVAL_BUCKETS = (
     ("+3..+4", 3, 4),
     ("+5+", 5, 200),
 )
-#: Every succession class, named "<finger><finger> <interval bucket>", e.g. "24 +3..+4".
+#: The colours of the two keys of a succession, from and to (w white, b black).
+KEY_COLOURS = ("ww", "wb", "bw", "bb")
+#: Every succession class, named "<finger><finger> <interval bucket> <colours>", e.g. "24 +3..+4 wb".
 SUCCESSION_CLASSES = tuple(
-    f"{a}{b} {name}" for a in range(1, 6) for b in range(1, 6) for name, _, _ in INTERVAL_BUCKETS
+    f"{a}{b} {name} {colours}"
+    for a in range(1, 6) for b in range(1, 6) for name, _, _ in INTERVAL_BUCKETS for colours in KEY_COLOURS
 )
 _INDEX = {name: i for i, name in enumerate(SUCCESSION_CLASSES)}
 
@@ -59,7 +66,8 @@ def succession_class(finger_from: int, pitch_from: int, finger_to: int, pitch_to
     """Index in :data:`SUCCESSION_CLASSES` of one finger (1-5) on MIDI pitch ``pitch_from``
     followed by another on ``pitch_to``; ``mirrored`` for the left hand."""
     semitones = (pitch_from - pitch_to) if mirrored else (pitch_to - pitch_from)
-    return ((finger_from - 1) * 5 + (finger_to - 1)) * len(INTERVAL_BUCKETS) + interval_bucket(semitones)
+    fingers_and_interval = ((finger_from - 1) * 5 + (finger_to - 1)) * len(INTERVAL_BUCKETS) + interval_bucket(semitones)
+    return fingers_and_interval * len(KEY_COLOURS) + 2 * is_black(pitch_from) + is_black(pitch_to)
 
 
 def class_index(name: str) -> int:

@@ -117,7 +117,7 @@ def test_unknown_parameter_names_the_file(tmp_path):
 
 
 PRICES = {
-    "succession_prices": ({"24 +3..+4": 0.125, "11 0": 0.0, "31 +1..+2": 2.5}, "12 +1..+2"),
+    "succession_prices": ({"24 +3..+4 ww": 0.125, "11 0 bb": 0.0, "31 +1..+2 wb": 2.5}, "12 +1..+2 ww"),
     "chord_prices": ({"15 chord 12": 0.125, "14 chord 12": 0.0, "23 chord 13+": 2.5}, "13 chord 4"),
     "skip_prices": ({"13 skip +4": 0.125, "11 skip 0": 0.0, "51 skip -12-": 2.5}, "12 skip +4"),
 }
@@ -139,7 +139,8 @@ def test_price_tables_round_trip_and_a_written_table_stands_whole(tmp_path, tabl
 
 
 @pytest.mark.parametrize("table, line, wrong", [
-    ("succession_prices", '"24 +9" = 1.0', "24 +9"), ("succession_prices", '"24 +3..+4" = -0.5', "24 +3..+4"),
+    ("succession_prices", '"24 +3..+4" = 1.0', "24 +3..+4"),
+    ("succession_prices", '"24 +3..+4 wb" = -0.5', "24 +3..+4 wb"),
     ("chord_prices", '"51 chord 12" = 1.0', "51 chord 12"), ("chord_prices", '"15 chord 12" = -0.5', "15 chord 12"),
     ("skip_prices", '"13 skip +13" = 1.0', "13 skip +13"), ("skip_prices", '"13 skip +4" = -0.5', "13 skip +4"),
 ])

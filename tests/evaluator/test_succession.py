@@ -30,9 +30,18 @@ from pianofinger.touches import Hand, Touch, check_touches
 MODEL = hand_model("M")
 
 
-def test_classes_are_named_uniquely_by_finger_pair_and_interval():
-    assert len(SUCCESSION_CLASSES) == len(set(SUCCESSION_CLASSES)) == 25 * len(INTERVAL_BUCKETS)
+def test_classes_are_named_uniquely_by_finger_pair_interval_and_key_colours():
+    assert len(SUCCESSION_CLASSES) == len(set(SUCCESSION_CLASSES)) == 25 * len(INTERVAL_BUCKETS) * 4
     assert [class_index(name) for name in SUCCESSION_CLASSES] == list(range(len(SUCCESSION_CLASSES)))
+
+
+def test_the_class_knows_the_colours_of_both_keys():
+    # the thumb passing under finger 3, up a semitone or a tone, between each pair of key colours
+    for low, high, colours in [(64, 65, "ww"), (60, 61, "wb"), (61, 62, "bw"), (61, 63, "bb")]:
+        assert SUCCESSION_CLASSES[succession_class(3, low, 1, high, mirrored=False)] == f"31 +1..+2 {colours}"
+    # colours are the keys', in either hand
+    assert SUCCESSION_CLASSES[succession_class(2, 63, 3, 61, mirrored=True)] == "23 +1..+2 bb"
+    assert SUCCESSION_CLASSES[succession_class(2, 62, 3, 61, mirrored=True)] == "23 +1..+2 wb"
 
 
 @given(st.integers(-100, 100))
@@ -45,9 +54,9 @@ def test_the_left_hand_counts_intervals_away_from_its_thumb():
     # a minor third from finger 2 to finger 4: up in the right hand, down in the left
     right = succession_class(2, 60, 4, 63, mirrored=False)
     left = succession_class(2, 60, 4, 57, mirrored=True)
-    assert SUCCESSION_CLASSES[right] == SUCCESSION_CLASSES[left] == "24 +3..+4"
-    assert SUCCESSION_CLASSES[succession_class(3, 64, 1, 65, mirrored=False)] == "31 +1..+2"  # thumb under
-    assert SUCCESSION_CLASSES[succession_class(3, 64, 1, 65, mirrored=True)] == "31 -2..-1"
+    assert SUCCESSION_CLASSES[right] == "24 +3..+4 wb" and SUCCESSION_CLASSES[left] == "24 +3..+4 ww"
+    assert SUCCESSION_CLASSES[succession_class(3, 64, 1, 65, mirrored=False)] == "31 +1..+2 ww"  # thumb under
+    assert SUCCESSION_CLASSES[succession_class(3, 64, 1, 65, mirrored=True)] == "31 -2..-1 ww"
 
 
 def _touches(groups, hand=Hand.RIGHT):
@@ -69,11 +78,11 @@ def _play(touches, fingering, params, hand=Hand.RIGHT):
 
 @pytest.mark.parametrize("hand", list(Hand))
 def test_a_succession_adds_its_price_times_the_cost_weight_to_the_step(hand):
-    pitches = [[60], [64], [62, 67]] if hand is Hand.RIGHT else [[60], [56], [48, 53]]
+    pitches = [[60], [64], [62, 67]] if hand is Hand.RIGHT else [[60], [57], [48, 53]]
     fingering = [(1,), (3,), (2, 4)] if hand is Hand.RIGHT else [(1,), (3,), (4, 2)]
     touches = _touches(pitches, hand)
     plain = _play(touches, fingering, HAND_SET_PARAMS, hand)
-    name = "13 +3..+4"
+    name = "13 +3..+4 ww"
     priced = dataclasses.replace(HAND_SET_PARAMS, succession_prices={name: 0.25},
                                  cost_weights={"succession": 2.0})
     steps = _play(touches, fingering, priced, hand)
