@@ -66,8 +66,9 @@ def succession_class(finger_from: int, pitch_from: int, finger_to: int, pitch_to
     """Index in :data:`SUCCESSION_CLASSES` of one finger (1-5) on MIDI pitch ``pitch_from``
     followed by another on ``pitch_to``; ``mirrored`` for the left hand."""
     semitones = (pitch_from - pitch_to) if mirrored else (pitch_to - pitch_from)
-    fingers_and_interval = ((finger_from - 1) * 5 + (finger_to - 1)) * len(INTERVAL_BUCKETS) + interval_bucket(semitones)
-    return fingers_and_interval * len(KEY_COLOURS) + 2 * is_black(pitch_from) + is_black(pitch_to)
+    pair = (finger_from - 1) * 5 + (finger_to - 1)
+    colours = 2 * is_black(pitch_from) + is_black(pitch_to)
+    return (pair * len(INTERVAL_BUCKETS) + interval_bucket(semitones)) * len(KEY_COLOURS) + colours
 
 
 def class_index(name: str) -> int:
