@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from pianofinger.errors import ParameterError, located
-from pianofinger.evaluator.succession import CHORD_CLASSES, SKIP_CLASSES, SUCCESSION_CLASSES
+from pianofinger.evaluator.succession import CHORD_CLASSES, SKIP_CLASSES, SUCCESSION_CLASSES, with_key_colours
 
 
 def _five(*values: float) -> tuple[float, ...]:
@@ -153,9 +153,12 @@ def load_params(path, base: ModelParams | None = None) -> ModelParams:
         given = data.pop(table, {})
         if not isinstance(given, dict):
             raise ParameterError(located(path, f"{table}: expected a [{table}] table"))
+        if table == "succession_prices":
+            given = with_key_colours(given)  # a file written before the classes had colours
         bad = sorted(set(given) - set(known))
         if bad:
-            raise ParameterError(located(path, f"unknown {what} in [{table}]: {', '.join(bad)}"))
+            listed = ", ".join(bad[:5]) + (f" and {len(bad) - 5} more" if len(bad) > 5 else "")
+            raise ParameterError(located(path, f"unknown {what} in [{table}]: {listed}"))
         tables[table] = {name: _checked(path, f"{table}.{name}", value, 0.0) for name, value in given.items()}
     for table in PRICE_TABLES:
         negative = sorted(name for name, value in tables[table].items() if value < 0)

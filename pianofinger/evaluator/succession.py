@@ -71,6 +71,15 @@ def succession_class(finger_from: int, pitch_from: int, finger_to: int, pitch_to
     return (pair * len(INTERVAL_BUCKETS) + interval_bucket(semitones)) * len(KEY_COLOURS) + colours
 
 
+def with_key_colours(prices: dict[str, float]) -> dict[str, float]:
+    """Succession prices by class name, a name without key colours (as written before the
+    classes had them, e.g. "24 +3..+4") standing for its four colour classes; a colour class
+    named too keeps its own price."""
+    colourless = {name: price for name, price in prices.items() if f"{name} {KEY_COLOURS[0]}" in _INDEX}
+    spread = {f"{name} {colours}": price for name, price in colourless.items() for colours in KEY_COLOURS}
+    return {**spread, **{name: price for name, price in prices.items() if name not in colourless}}
+
+
 def class_index(name: str) -> int:
     """Index of a succession class given by name; KeyError if there is none."""
     return _INDEX[name]

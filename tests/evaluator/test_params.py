@@ -139,7 +139,8 @@ def test_price_tables_round_trip_and_a_written_table_stands_whole(tmp_path, tabl
 
 
 @pytest.mark.parametrize("table, line, wrong", [
-    ("succession_prices", '"24 +3..+4" = 1.0', "24 +3..+4"),
+    ("succession_prices", '"24 +9 ww" = 1.0', "24 +9 ww"),
+    ("succession_prices", '"24 +3..+4 wc" = 1.0', "24 +3..+4 wc"),
     ("succession_prices", '"24 +3..+4 wb" = -0.5', "24 +3..+4 wb"),
     ("chord_prices", '"51 chord 12" = 1.0', "51 chord 12"), ("chord_prices", '"15 chord 12" = -0.5', "15 chord 12"),
     ("skip_prices", '"13 skip +13" = 1.0', "13 skip +13"), ("skip_prices", '"13 skip +4" = -0.5', "13 skip +4"),
@@ -149,6 +150,20 @@ def test_bad_prices_name_the_file(tmp_path, table, line, wrong):
     with pytest.raises(ParameterError, match=wrong.replace("+", r"\+").replace(".", r"\.")) as info:
         load_params(path)
     assert str(path) in str(info.value)
+
+
+def test_a_succession_price_written_without_key_colours_stands_for_all_four(tmp_path):
+    # as files written before the classes had the keys' colours; a colour class named too keeps its own
+    path = write(tmp_path, '[succession_prices]\n"24 +3..+4" = 0.5\n"24 +3..+4 bb" = 0.25\n', "old.toml")
+    assert load_params(path).succession_prices == {
+        "24 +3..+4 ww": 0.5, "24 +3..+4 wb": 0.5, "24 +3..+4 bw": 0.5, "24 +3..+4 bb": 0.25}
+
+
+def test_many_unknown_names_are_listed_in_one_short_line(tmp_path):
+    lines = "".join(f'"{a}{b} chord 40" = 1.0\n' for a in range(1, 4) for b in range(4, 6))
+    with pytest.raises(ParameterError, match="and 1 more$") as info:
+        load_params(write(tmp_path, f"[chord_prices]\n{lines}", "chords.toml"))
+    assert "\n" not in str(info.value)
 
 
 def test_unknown_cost_term_names_the_file(tmp_path):
