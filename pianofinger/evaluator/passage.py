@@ -102,7 +102,8 @@ class PendingStep:
     ``extra``, the poses of the samples the cache holds and the weak-finger time of
     the others; the hand-motion term and the other samples' pose terms, never
     negative, are left out (minus infinity if some cost weight is negative).
-    ``samples`` are (time s, configuration, weight s) triples.
+    ``plans`` are the touch plans the stretch is integrated over and ``samples`` the
+    (time s, configuration, weight s) triples of its sampled instants.
     """
 
     before: HandState

@@ -19,7 +19,8 @@ class Graph:
         self.goal = goal
         self.h = h or {}
         self._depth = depth or {}
-        self.defer = defer  # deferred successors come with half their cost as the lower bound
+        self.defer = defer  # deferred successors come with half their cost as the lower bound (goals never:
+        # the protocol says a stand-in state is never a goal)
         self.evaluated = []
         self.expanded = []
 
