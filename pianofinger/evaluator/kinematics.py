@@ -8,9 +8,11 @@ first joint (thumb CMC, finger MCP), the next two joints, and the fingertip.
 
 Inverse kinematics: fingers 2-5 in closed form (their abduction and flexion
 axes meet at the MCP and DIP is tied to PIP, so the solution is unique and
-needs no start; 0.7 us a finger against 1.9 us by Newton-Raphson), the
+needs no start; 0.7 us a finger against 1.9 us by Newton-Raphson); the
 thumb, whose coupled MCP abduction takes the tip out of one plane, by
-Newton-Raphson on the 3x3 system.
+Newton-Raphson on two equations in its abduction and MCP flexion (the CMC
+flexion then follows in closed form), and where that finds no answer within
+the joint limits by Newton-Raphson on the 3x3 system with an active set.
 """
 
 from __future__ import annotations
@@ -27,6 +29,8 @@ IK_MAX_ITERATIONS = 20
 #: A Newton solve that ends closer than this (m) but not on its target stopped in a local
 #: minimum near a joint limit and is tried once more from the straight digit.
 IK_NEAR_MISS = 0.02
+#: Newton-Raphson iterations of the thumb's two-unknown system before the three-joint one takes over.
+THUMB_ITERATIONS = 12
 
 _jit = numba.njit(cache=True, fastmath=False)
 
@@ -324,6 +328,101 @@ def _finger_ik_into(origin, frame, segments, couplings, limits, target, q, point
 
 
 @_jit
+def _sinc(x):
+    """sin(x) / x, 1 at 0."""
+    return np.sin(x) / x if abs(x) > 1e-4 else 1.0 - x * x / 6.0
+
+
+@_jit
+def _thumb_ik_into(origin, frame, segments, couplings, limits, target, q0, q, points, frames):
+    """Inverse kinematics of the thumb by Newton-Raphson on two equations in two unknowns;
+    returns False when it finds no answer within the joint limits (the caller then falls back
+    to the Newton-Raphson of all three joints, which also handles the limits).
+
+    In the thumb's base frame, with ``u`` the target from the CMC, the CMC flexion
+    q1 turns about the x axis of the frame after the CMC abduction q0, so it changes
+    neither the tip's x there nor its distance from the CMC.  The tip relative to
+    the CMC before that turn is ``v = (-sin(c q0) A, s0 + cos(c q0) A, -B)``, with
+    (A, B) the curl of the two distal phalanges at MCP flexion q2 (IP tied to it)
+    and c the MCP-abduction coupling, so q0 and q2 solve ``x(Rz(-q0) u) = v_x`` and
+    ``|u|^2 = |v|^2``; q1 is then the angle that turns v onto Rz(-q0) u about x.
+    Both equations are even in q2 (a thumb bent as far back as forward reaches the
+    same point), so the unknown is s = q2^2: near a straight MCP, where the thumb
+    often is, the equations are then regular and Newton converges in a few steps.
+    Of the two mirror roots, the one on the start's side of a straight MCP is taken
+    if its CMC flexion is within the limits, else the other.
+    """
+    s0, s1, s2 = segments[0], segments[1], segments[2]
+    ip = couplings[1]
+    k = 1.0 + ip
+    c = couplings[2]
+    dx, dy, dz = target[0] - origin[0], target[1] - origin[1], target[2] - origin[2]
+    ux = dx * frame[0, 0] + dy * frame[1, 0] + dz * frame[2, 0]
+    uy = dx * frame[0, 1] + dy * frame[1, 1] + dz * frame[2, 1]
+    uz = dx * frame[0, 2] + dy * frame[1, 2] + dz * frame[2, 2]
+    uu = ux * ux + uy * uy + uz * uz
+    if uu >= (s0 + s1 + s2) ** 2:
+        return False  # beyond the straight thumb: no root
+    a = q0[0]
+    b = max(q0[2], 0.0)
+    sq = b * b
+    converged = False
+    clamped = False
+    for _ in range(THUMB_ITERATIONS):
+        b = np.sqrt(sq)
+        curl_a = s1 * np.cos(b) + s2 * np.cos(k * b)
+        # d(curl_a)/d(s) and d(curl_a^2 + curl_b^2)/d(s), regular at s = 0
+        da = -0.5 * (s1 * _sinc(b) + k * k * s2 * _sinc(k * b))
+        dreach = -s1 * s2 * ip * ip * _sinc(ip * b)
+        ca, sa, cca, sca = np.cos(a), np.sin(a), np.cos(c * a), np.sin(c * a)
+        f1 = ca * ux + sa * uy + sca * curl_a
+        f2 = s0 * s0 + s1 * s1 + s2 * s2 + 2.0 * s1 * s2 * np.cos(ip * b) + 2.0 * s0 * cca * curl_a - uu
+        j11 = -sa * ux + ca * uy + c * cca * curl_a
+        j12 = sca * da
+        j21 = -2.0 * s0 * c * sca * curl_a
+        j22 = dreach + 2.0 * s0 * cca * da
+        det = j11 * j22 - j12 * j21
+        if abs(det) < 1e-14:
+            return False
+        step_a = (f1 * j22 - f2 * j12) / det
+        step_s = (j11 * f2 - j21 * f1) / det
+        if abs(step_a) > 0.5:
+            step_s *= 0.5 / abs(step_a)
+            step_a = 0.5 if step_a > 0.0 else -0.5
+        a -= step_a
+        sq -= step_s
+        if sq < 0.0:
+            if clamped:
+                return False  # pushed past the straight MCP twice: the target is out of reach
+            clamped = True
+            sq = 0.0
+        if abs(step_a) < 1e-10 and abs(step_s) < 1e-12:
+            converged = True
+            break
+    if not converged or not limits[0, 0] <= a <= limits[0, 1]:
+        return False
+    b = np.sqrt(sq)
+    ty = -np.sin(a) * ux + np.cos(a) * uy
+    first = 1.0 if q0[2] >= 0.0 else -1.0
+    for sign in (first, -first):  # the root on the start's side first, then its mirror
+        mcp = sign * b
+        if not limits[2, 0] <= mcp <= limits[2, 1]:
+            continue
+        curl_a = s1 * np.cos(mcp) + s2 * np.cos(k * mcp)
+        curl_b = s1 * np.sin(mcp) + s2 * np.sin(k * mcp)
+        flex = np.arctan2(-curl_b, s0 + np.cos(c * a) * curl_a) - np.arctan2(uz, ty)
+        if flex > np.pi:
+            flex -= 2.0 * np.pi
+        elif flex <= -np.pi:
+            flex += 2.0 * np.pi
+        if limits[1, 0] <= flex <= limits[1, 1]:
+            q[0], q[1], q[2] = a, flex, mcp
+            chain(origin, frame, segments, couplings, True, q, points, frames)
+            return True
+    return False
+
+
+@_jit
 def ik_into(origin, frame, segments, couplings, thumb, limits, target, q0, q, points, frames, jac, work, retry):
     """Inverse kinematics of one digit in place (see :func:`solve_digit_ik`).
 
@@ -336,8 +435,12 @@ def ik_into(origin, frame, segments, couplings, thumb, limits, target, q0, q, po
     (4, 3); ``frames`` (6, 3, 3), ``jac`` (3, 3) and ``work`` (6, 3) are
     scratch.  Returns the remaining distance to the target (m).
     """
-    if not thumb and limits[2, 0] >= 0.0 and \
-            _finger_ik_into(origin, frame, segments, couplings, limits, target, q, points, frames):
+    if thumb:
+        solved = _thumb_ik_into(origin, frame, segments, couplings, limits, target, q0, q, points, frames)
+    else:
+        solved = limits[2, 0] >= 0.0 and _finger_ik_into(origin, frame, segments, couplings, limits, target, q,
+                                                          points, frames)
+    if solved:
         return np.sqrt((target[0] - points[3, 0]) ** 2 + (target[1] - points[3, 1]) ** 2 +
                        (target[2] - points[3, 2]) ** 2)
     residual = _newton_ik_into(origin, frame, segments, couplings, thumb, limits, target, q0, q, points, frames, jac,

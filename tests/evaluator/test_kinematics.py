@@ -9,6 +9,8 @@ from hypothesis import strategies as st
 
 from pianofinger.evaluator.kinematics import (
     IK_TOLERANCE,
+    _thumb_ik_into,
+    base_into,
     digit_chain,
     digit_jacobian,
     fingertips_from_pose,
@@ -280,3 +282,40 @@ def test_thumb_ik_reaches_every_reachable_target_from_the_neutral_posture(fracti
     q, residual = joint_angles_from_target(MODEL, 0, wrist, target)
     assert residual < ROUND_TRIP
     assert np.all(q >= LOWER[0]) and np.all(q <= UPPER[0])
+
+
+def _thumb_two_unknowns(wrist, target, start):
+    """Run the thumb's two-unknown solver alone: (answered, q, tip)."""
+    rotation = wrist_rotation(wrist)
+    origin, frame = np.empty(3), np.empty((3, 3))
+    base_into(wrist, rotation, MODEL.bases[0], MODEL.base_rotations[0], origin, frame)
+    q, points, frames = np.empty(3), np.empty((4, 3)), np.empty((6, 3, 3))
+    answered = _thumb_ik_into(origin, frame, MODEL.segments[0], MODEL.couplings, MODEL.limits[0],
+                              np.asarray(target, dtype=float), np.asarray(start, dtype=float), q, points, frames)
+    return answered, q, points[3]
+
+
+@settings(max_examples=300, derandomize=True, deadline=None)
+@given(st.tuples(unit, unit, unit), st.tuples(*[unit] * 6))
+def test_thumb_two_unknown_solver_answers_only_on_target_and_within_the_limits(fractions, wrist_values):
+    wrist = wrist_from(wrist_values)
+    target = digit_chain(MODEL, 0, posture_from(0, fractions), wrist)[-1]
+    answered, q, tip = _thumb_two_unknowns(wrist, target, MODEL.neutral[0])
+    if answered:
+        np.testing.assert_allclose(tip, target, atol=1e-9)
+        assert np.all(q >= LOWER[0]) and np.all(q <= UPPER[0])
+
+
+def test_thumb_two_unknown_solver_answers_most_reachable_targets_and_keeps_the_start_side():
+    # the fallback (three-joint Newton-Raphson) keeps answers right; this keeps the fast path in use
+    rng = np.random.default_rng(11)
+    answered = 0
+    for _ in range(400):
+        q_true = rng.uniform(LOWER[0] + 0.05, UPPER[0] - 0.05)
+        wrist = random_wrist(rng)
+        target = digit_chain(MODEL, 0, q_true, wrist)[-1]
+        found, q, _ = _thumb_two_unknowns(wrist, target, q_true)
+        if found:
+            answered += 1
+            np.testing.assert_allclose(q, q_true, atol=1e-7)  # started on an answer, it returns that one
+    assert answered >= 0.9 * 400, answered
