@@ -427,8 +427,9 @@ def ik_into(origin, frame, segments, couplings, thumb, limits, target, q0, q, po
     """Inverse kinematics of one digit in place (see :func:`solve_digit_ik`).
 
     Fingers 2-5 are solved in closed form (:func:`_finger_ik_into`) unless their
-    MCP flexion would leave its limits; the thumb, whose MCP abduction is tied
-    to its CMC abduction, and those cases by Newton-Raphson from ``q0``; with
+    MCP flexion would leave its limits, the thumb on two unknowns
+    (:func:`_thumb_ik_into`) unless that finds no answer within the limits;
+    those cases by Newton-Raphson of the three joints from ``q0``; with
     ``retry``, once more from the straight digit when that stops within
     :data:`IK_NEAR_MISS` of the target without reaching it.
     Writes the posture into ``q`` (3,) and the joint points into ``points``
