@@ -268,6 +268,16 @@ def _curled_reach(segments, ratio, flex):
 
 
 @_jit
+def _wrapped(angle):
+    """``angle`` (rad, a difference of two angles in (-pi, pi]) moved into (-pi, pi]."""
+    if angle > np.pi:
+        return angle - 2.0 * np.pi
+    if angle <= -np.pi:
+        return angle + 2.0 * np.pi
+    return angle
+
+
+@_jit
 def _finger_ik_into(origin, frame, segments, couplings, limits, target, q, points, frames):
     """Closed-form inverse kinematics of a finger 2-5; returns False when the MCP flexion
     would leave its limits (the caller then falls back to Newton-Raphson).
@@ -315,11 +325,7 @@ def _finger_ik_into(origin, frame, segments, couplings, limits, target, q, point
             flex = step if low < step < high else 0.5 * (low + high)
     q[2] = flex
     along, below = _curled_tip(segments, ratio, flex)
-    mcp = np.arctan2(-w, forward) - np.arctan2(below, along)
-    if mcp > np.pi:
-        mcp -= 2.0 * np.pi
-    elif mcp <= -np.pi:
-        mcp += 2.0 * np.pi
+    mcp = _wrapped(np.arctan2(-w, forward) - np.arctan2(below, along))
     if mcp < limits[1, 0] - 1e-9 or mcp > limits[1, 1] + 1e-9:
         return False
     q[1] = min(max(mcp, limits[1, 0]), limits[1, 1])
@@ -410,11 +416,7 @@ def _thumb_ik_into(origin, frame, segments, couplings, limits, target, q0, q, po
             continue
         curl_a = s1 * np.cos(mcp) + s2 * np.cos(k * mcp)
         curl_b = s1 * np.sin(mcp) + s2 * np.sin(k * mcp)
-        flex = np.arctan2(-curl_b, s0 + np.cos(c * a) * curl_a) - np.arctan2(uz, ty)
-        if flex > np.pi:
-            flex -= 2.0 * np.pi
-        elif flex <= -np.pi:
-            flex += 2.0 * np.pi
+        flex = _wrapped(np.arctan2(-curl_b, s0 + np.cos(c * a) * curl_a) - np.arctan2(uz, ty))
         if limits[1, 0] <= flex <= limits[1, 1]:
             q[0], q[1], q[2] = a, flex, mcp
             chain(origin, frame, segments, couplings, True, q, points, frames)
