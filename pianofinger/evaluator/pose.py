@@ -65,6 +65,9 @@ class PoseSolution:
     variables: np.ndarray
 
 
+#: Shares of the fitted azimuth (:meth:`PoseSolver.fitted_azimuth`) by which the hand is turned
+#: for the extra starts when a flying fingertip stays off its path.
+FITTED_TURNS = (1.0, 0.5)
 #: Azimuths (rad) of the extra starts tried when a relaxed level hand cannot reach the targets.
 RESTART_AZIMUTHS = (-0.35, 0.35, -0.6, 0.6)
 #: Fastest the wrist moves between animation frames: m/s for x, y, z and rad/s for the
@@ -197,8 +200,10 @@ class PoseSolver:
         relaxed, level hand over the targets (deterministic, so equal
         configurations give equal poses).  If the keys are reached but a
         flying fingertip stays off its path, the solve is repeated from the
-        hand turned to fit the targets (:meth:`fitted_azimuth`) and the cheaper
-        pose kept.  If the keys are not all reached, the solve is repeated
+        hand turned to fit the targets (:meth:`fitted_azimuth`) and from the
+        hand turned half as far (:data:`FITTED_TURNS`), and the cheapest pose kept (where the thumb
+        passes under a finger the full turn often ends in a local minimum
+        turned too far).  If the keys are not all reached, the solve is repeated
         from the hand placed by the fingers on them, level and turned by each
         of :data:`RESTART_AZIMUTHS`, and the best result kept.
         """
@@ -213,9 +218,9 @@ class PoseSolver:
         guess = self.start_guess(targets, nonidle)
         best = self._solve_from(guess, targets, nonidle, touching, hard, None)
         if best.residual <= tolerance < best.residuals[nonidle].max(initial=0.0):  # a flying tip off its path
-            azimuth = self.fitted_azimuth(targets, nonidle)
-            if azimuth != 0.0:
-                candidate = self._solve_from(self.start_guess(targets, nonidle, azimuth), targets, nonidle,
+            fitted = self.fitted_azimuth(targets, nonidle)
+            for share in FITTED_TURNS if fitted != 0.0 else ():
+                candidate = self._solve_from(self.start_guess(targets, nonidle, share * fitted), targets, nonidle,
                                              touching, hard, None)
                 if candidate.residual <= tolerance and candidate.cost < best.cost:
                     best = candidate

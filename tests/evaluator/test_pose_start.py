@@ -6,7 +6,7 @@ import numpy as np
 
 from pianofinger.evaluator.objective import pose_terms
 from pianofinger.evaluator.params import DEFAULT_PARAMS
-from pianofinger.evaluator.passage import PassageEvaluator, configuration_at
+from pianofinger.evaluator.passage import PassageEvaluator, PendingStep, configuration_at
 from pianofinger.hand import hand_model
 from pianofinger.touches import Hand, Touch, check_touches
 
@@ -57,3 +57,28 @@ def test_pose_terms_do_not_depend_on_where_along_the_keyboard_the_hand_is():
             terms, _, _, points = pose_terms(variables, args)
             np.testing.assert_allclose(terms, solution.terms, rtol=1e-9, atol=1e-12)
             np.testing.assert_allclose(points, moved_points, atol=1e-12)
+
+
+
+def test_the_thumb_passing_under_the_middle_finger_is_solved_from_half_the_fitted_turn():
+    # C D E F legato sixteenths at 60 qpm played 1 2 3 1, as the search samples it: at the instant
+    # the thumb pushes F while the middle finger lets E rise, Powell from a level hand leaves the
+    # middle finger off its key, and from the full fitted turn it stops with the hand turned 30 deg
+    touches = check_touches([Touch(0, p, i * 0.25, (i + 1) * 0.25, 0.6, 1.0, Hand.RIGHT)
+                             for i, p in enumerate([60, 62, 64, 65, 67])])
+    evaluator = PassageEvaluator(touches, Hand.RIGHT, hand_model("M"), DEFAULT_PARAMS)
+    solver, state, passing = evaluator.solver, evaluator.start(), []
+    for finger in (1, 2, 3, 1):
+        step = evaluator.prepare(state, (finger,))
+        if isinstance(step, PendingStep):
+            passing += [c for _, c, _ in step.samples if c.hard[0] and c.touching[2] and not c.hard[2]]
+            step = evaluator.complete(step)
+        state = step.state
+    assert passing
+    for c in passing:
+        fitted = solver.fitted_azimuth(c.shape_targets, c.nonidle)
+        full = solver.solve(c.shape_targets, c.nonidle, c.touching, c.hard,
+                            start=solver.start_guess(c.shape_targets, c.nonidle, fitted))
+        solved = solver.solve(c.shape_targets, c.nonidle, c.touching, c.hard)
+        assert solved.cost < 0.9 * full.cost
+        assert abs(solved.wrist[3]) < abs(full.wrist[3]) - 0.1
