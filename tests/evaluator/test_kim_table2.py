@@ -131,7 +131,7 @@ def searched(piece: str) -> str:
 @pytest.mark.xfail(
     strict=True,
     raises=AssertionError,
-    reason="not reproduced with the shipped parameters: the search gives (13)(24)(35)(45), 3.70 against 5.17 for "
+    reason="not reproduced with the shipped parameters: the search gives (13)(24)(35)(45), 3.72 against 5.18 for "
     "Kim's (13)(24)(15)(23), whose thumb and little finger on the minor third D4-F4 the annotators of PIG 031-150 "
     "never chose (chord price 2.23; docs/learning.md)",
 )
