@@ -201,11 +201,12 @@ class PoseSolver:
         configurations give equal poses).  If the keys are reached but a
         flying fingertip stays off its path, the solve is repeated from the
         hand turned to fit the targets (:meth:`fitted_azimuth`) and from the
-        hand turned half as far (:data:`FITTED_TURNS`), and the cheapest pose kept (where the thumb
-        passes under a finger the full turn often ends in a local minimum
-        turned too far).  If the keys are not all reached, the solve is repeated
-        from the hand placed by the fingers on them, level and turned by each
-        of :data:`RESTART_AZIMUTHS`, and the best result kept.
+        hand turned half as far (:data:`FITTED_TURNS`), and the cheapest pose
+        kept (where the thumb passes under a finger, the full turn often ends
+        in a local minimum turned too far).  If the keys are not all reached,
+        the solve is repeated from the hand placed by the fingers on them,
+        level and turned by each of :data:`RESTART_AZIMUTHS`, and the best
+        result kept.
         """
         targets = np.ascontiguousarray(targets, dtype=float)
         nonidle = np.asarray(nonidle, dtype=np.bool_)
