@@ -220,7 +220,7 @@ class PoseSolver:
         best = self._solve_from(guess, targets, nonidle, touching, hard, None)
         if best.residual <= tolerance < best.residuals[nonidle].max(initial=0.0):  # a flying tip off its path
             fitted = self.fitted_azimuth(targets, nonidle)
-            for share in FITTED_TURNS if fitted != 0.0 else ():
+            for share in FITTED_TURNS if fitted != 0.0 else ():  # unturned, they would be the level start
                 candidate = self._solve_from(self.start_guess(targets, nonidle, share * fitted), targets, nonidle,
                                              touching, hard, None)
                 if candidate.residual <= tolerance and candidate.cost < best.cost:

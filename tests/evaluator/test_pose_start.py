@@ -11,12 +11,17 @@ from pianofinger.hand import hand_model
 from pianofinger.touches import Hand, Touch, check_touches
 
 
+def c_to_g_evaluator() -> PassageEvaluator:
+    """An evaluator of C D E F G in the right hand, legato sixteenths at 60 qpm."""
+    touches = check_touches([Touch(0, p, i * 0.25, (i + 1) * 0.25, 0.6, 1.0, Hand.RIGHT)
+                             for i, p in enumerate([60, 62, 64, 65, 67])])
+    return PassageEvaluator(touches, Hand.RIGHT, hand_model("M"), DEFAULT_PARAMS)
+
+
 def thumb_under_configurations():
     """Contact configurations of C D E F G played 1 2 3 1 2, legato: the thumb passes under
     the middle finger to F while the middle finger flies up from E."""
-    touches = check_touches([Touch(0, p, i * 0.25, (i + 1) * 0.25, 0.6, 1.0, Hand.RIGHT)
-                             for i, p in enumerate([60, 62, 64, 65, 67])])
-    evaluator = PassageEvaluator(touches, Hand.RIGHT, hand_model("M"), DEFAULT_PARAMS)
+    evaluator = c_to_g_evaluator()
     state = evaluator.start()
     configs = []
     for finger in (1, 2, 3, 1, 2):
@@ -59,14 +64,11 @@ def test_pose_terms_do_not_depend_on_where_along_the_keyboard_the_hand_is():
             np.testing.assert_allclose(points, moved_points, atol=1e-12)
 
 
-
 def test_the_thumb_passing_under_the_middle_finger_is_solved_from_half_the_fitted_turn():
-    # C D E F legato sixteenths at 60 qpm played 1 2 3 1, as the search samples it: at the instant
-    # the thumb pushes F while the middle finger lets E rise, Powell from a level hand leaves the
-    # middle finger off its key, and from the full fitted turn it stops with the hand turned 30 deg
-    touches = check_touches([Touch(0, p, i * 0.25, (i + 1) * 0.25, 0.6, 1.0, Hand.RIGHT)
-                             for i, p in enumerate([60, 62, 64, 65, 67])])
-    evaluator = PassageEvaluator(touches, Hand.RIGHT, hand_model("M"), DEFAULT_PARAMS)
+    # C D E F played 1 2 3 1, as the search samples it: at the instant the thumb pushes F while
+    # the middle finger lets E rise, Powell from a level hand leaves the middle finger off its
+    # key, and from the full fitted turn it stops with the hand turned 30 deg
+    evaluator = c_to_g_evaluator()
     solver, state, passing = evaluator.solver, evaluator.start(), []
     for finger in (1, 2, 3, 1):
         step = evaluator.prepare(state, (finger,))
