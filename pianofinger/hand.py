@@ -23,10 +23,13 @@ hand length (wrist crease to middle fingertip).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
+
+from pianofinger.arithmetic import matrix_product
 
 #: Buchholz et al. 1992 segment lengths as fractions of hand length, per digit
 #: (thumb: metacarpal, proximal, distal; fingers: proximal, middle, distal).
@@ -150,11 +153,11 @@ class HandModel:
 
 def rotation_zxy(angles_deg) -> np.ndarray:
     """Return Rz(a) @ Rx(b) @ Ry(c) for angles (a, b, c) in degrees, shape (3, 3)."""
-    a, b, c = np.radians(angles_deg)
-    rz = np.array([[np.cos(a), -np.sin(a), 0.0], [np.sin(a), np.cos(a), 0.0], [0.0, 0.0, 1.0]])
-    rx = np.array([[1.0, 0.0, 0.0], [0.0, np.cos(b), -np.sin(b)], [0.0, np.sin(b), np.cos(b)]])
-    ry = np.array([[np.cos(c), 0.0, np.sin(c)], [0.0, 1.0, 0.0], [-np.sin(c), 0.0, np.cos(c)]])
-    return rz @ rx @ ry
+    a, b, c = (math.radians(float(v)) for v in angles_deg)
+    rz = np.array([[math.cos(a), -math.sin(a), 0.0], [math.sin(a), math.cos(a), 0.0], [0.0, 0.0, 1.0]])
+    rx = np.array([[1.0, 0.0, 0.0], [0.0, math.cos(b), -math.sin(b)], [0.0, math.sin(b), math.cos(b)]])
+    ry = np.array([[math.cos(c), 0.0, math.sin(c)], [0.0, 1.0, 0.0], [-math.sin(c), 0.0, math.cos(c)]])
+    return matrix_product(matrix_product(rz, rx), ry)
 
 
 def hand_from_length(length: float) -> HandModel:

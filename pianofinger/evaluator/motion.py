@@ -8,6 +8,7 @@ so the motion is continuous where the fingertip targets are.
 from __future__ import annotations
 
 import json
+import math
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -201,7 +202,7 @@ def _active_plans(t: float, ordered: list[TouchPlan], launched: dict, tips: np.n
             if plan.t_push - t > LOOKAHEAD_S:
                 break
             tip = tips[plan.finger - 1]
-            distance = float(np.linalg.norm(np.subtract(plan.key_point, tip)))
+            distance = math.dist(plan.key_point, tip)
             busy = any(p.finger == plan.finger for p in active)
             if (plan.t_push - t) * speed > distance or busy:
                 continue

@@ -23,7 +23,8 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from pianofinger.evaluator.costs import COST_TERMS, N_POSE_TERMS, term_kernel
+from pianofinger.arithmetic import weighted_sum
+from pianofinger.evaluator.costs import COST_TERMS, term_kernel
 from pianofinger.evaluator.kinematics import base_into, chain, ik_into, rotation_into
 
 #: Number of unknowns before sharing: wrist 6, idle fingers 2-5 (shared) 3, idle thumb 3.
@@ -98,7 +99,7 @@ def pose_objective(reduced, args):
     z = expand(reduced, args[0], args[1])
     terms, postures, _, _ = pose_terms(z, args)
     weights = args[13]
-    cost = np.dot(weights[:N_POSE_TERMS], terms)
+    cost = weighted_sum(weights, terms)
     if args[19] > 0.0:
         moved = wrist_displacement(z[:6], args[18]) + held_joint_displacement(postures, args[11], args[9])
         cost += weights[HAND_MOTION] * args[19] * moved

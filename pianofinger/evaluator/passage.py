@@ -27,6 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from pianofinger.arithmetic import weighted_sum
 from pianofinger.evaluator.costs import COST_TERMS, N_POSE_TERMS
 from pianofinger.evaluator.objective import wrist_displacement
 from pianofinger.evaluator.params import ModelParams
@@ -290,7 +291,7 @@ class PassageEvaluator:
 
     def _known_cost(self, extra: np.ndarray, samples) -> float:
         """The part of a step's cost that needs no new pose (:attr:`PendingStep.known`)."""
-        known = float(np.dot(self.solver.cost_weights, extra))
+        known = float(weighted_sum(self.solver.cost_weights, extra))
         for _, config, weight in samples:
             solution = self.cache.get(config.shape)
             if solution is not None:

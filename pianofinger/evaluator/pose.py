@@ -13,11 +13,13 @@ mirrored keyboard (see :mod:`pianofinger.evaluator.passage`).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
-from pianofinger.evaluator.costs import COST_TERMS, N_POSE_TERMS, default_weights
+from pianofinger.arithmetic import matrix_product, weighted_sum
+from pianofinger.evaluator.costs import COST_TERMS, default_weights
 from pianofinger.evaluator.kinematics import digit_pose, hand_points
 from pianofinger.evaluator.objective import N_VARIABLES, expand, pose_terms
 from pianofinger.evaluator.params import ModelParams
@@ -116,7 +118,7 @@ class PoseSolver:
     def cost_rate(self, solution: PoseSolution) -> float:
         """The integrand of a fingering's cost at a solved pose: the pose terms with their
         cost weights (per second)."""
-        return float(np.dot(self.cost_weights[:N_POSE_TERMS], solution.terms))
+        return float(weighted_sum(self.cost_weights, solution.terms))
 
     def hand_points(self, wrist, postures) -> np.ndarray:
         """Joint points of every digit (5, 4, 3) for a wrist pose and postures (5, 3)."""
@@ -129,9 +131,10 @@ class PoseSolver:
         of the ``nonidle`` digits."""
         z = np.zeros(N_VARIABLES)
         z[3] = azimuth
-        turn = np.array([[np.cos(azimuth), -np.sin(azimuth), 0.0], [np.sin(azimuth), np.cos(azimuth), 0.0], [0, 0, 1]])
+        c, s = math.cos(azimuth), math.sin(azimuth)
+        turn = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
         if nonidle.any():
-            offset = (targets[nonidle] - self._relaxed_tips[nonidle] @ turn.T).mean(axis=0)
+            offset = (targets[nonidle] - matrix_product(self._relaxed_tips[nonidle], turn.T)).mean(axis=0)
         else:
             offset = np.array([0.0, -0.1, 0.1])
         z[0:3] = offset
@@ -274,7 +277,7 @@ class PoseSolver:
             wrist=z[:6].copy(),
             postures=postures,
             points=points,
-            cost=float(np.dot(self.weights[:N_POSE_TERMS], terms)),
+            cost=float(weighted_sum(self.weights, terms)),
             terms=terms,
             residual=float(residuals[hard].max()) if hard.any() else 0.0,
             residuals=residuals,

@@ -11,6 +11,8 @@ search prunes such fingerings before any kinematics.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from pianofinger.evaluator.kinematics import digit_chain
@@ -37,7 +39,7 @@ def flat_pair_spans(model: HandModel) -> np.ndarray:
     spans = np.zeros((5, 5))
     for i in range(5):
         for j in range(i + 1, 5):
-            spans[i, j] = spans[j, i] = np.linalg.norm(ulnar[j] - radial[i])
+            spans[i, j] = spans[j, i] = math.dist(ulnar[j], radial[i])
     return spans
 
 

@@ -26,6 +26,7 @@ Our choices where the paper is silent (docs/cost-terms.md repeats them):
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -165,7 +166,7 @@ def plan_touch(
     if previous is not None:
         previous, changed = _free_finger(previous, touch, key, finger, params)
         origin = previous.postfly_end
-        distance = float(np.linalg.norm(np.subtract(key, origin)))
+        distance = math.dist(key, origin)
         direct = touch.start - distance / params.tip_speed
         if direct < previous.t_idle + params.postfly_duration:
             # no time to rest: fly straight from the previous key, cutting the postfly short
@@ -210,7 +211,7 @@ def _free_finger(previous: TouchPlan, touch: Touch, key, finger: int, params: Mo
     The finger needs push + pull of the previous touch and, for another key, the
     flight at the fingertip speed (at the fastest, ``max_tip_speed``).
     """
-    distance = float(np.linalg.norm(np.subtract(key, previous.key_point)))
+    distance = math.dist(key, previous.key_point)
     dt_pull = previous.t_postfly - previous.t_pull
     for speed in (params.tip_speed, params.max_tip_speed):
         leave = touch.start - distance / speed
