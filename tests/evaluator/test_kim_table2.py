@@ -101,7 +101,7 @@ def test_the_hand_turned_round_costs_far_more():
     strict=True,
     raises=AssertionError,
     reason="not reproduced: Kim ranks (13)(24)(15)(24) (1509) and (13)(24)(13)(24) (2001) above (24)(35)(14)(23) "
-    "(2572); ours puts (24)(35)(14)(23) third (17.91, between 15.30 and 26.77, all above the result's 13.18)",
+    "(2572); ours puts (24)(35)(14)(23) third (15.66, between 15.26 and 29.91, all above the result's 13.15)",
 )
 def test_piece_b_ranking_follows_kim():
     costs = [evaluate("B", f).cost for f in WRITTEN["B"]]
@@ -131,7 +131,7 @@ def searched(piece: str) -> str:
 @pytest.mark.xfail(
     strict=True,
     raises=AssertionError,
-    reason="not reproduced with the shipped parameters: the search gives (13)(24)(35)(45), 3.72 against 5.18 for "
+    reason="not reproduced with the shipped parameters: the search gives (13)(24)(35)(45), 3.70 against 5.18 for "
     "Kim's (13)(24)(15)(23), whose thumb and little finger on the minor third D4-F4 the annotators of PIG 031-150 "
     "never chose (chord price 2.23; docs/learning.md)",
 )
