@@ -203,11 +203,14 @@ def _given_fingers(touches, whole, groups, fingers_from_groups) -> tuple[int, ..
     raise FingeringError(str(first_error)) from None
 
 
-def build_motions(piece: Piece, fingers: dict, *, model=None, params=None, fps: float = 60.0) -> tuple[dict, dict]:
+def build_motions(piece: Piece, fingers: dict, *, model=None, params=None, fps: float = 60.0,
+                  strict: tuple = ()) -> tuple[dict, dict]:
     """Simulate each hand of ``fingers`` playing its touches of ``piece``.
 
     Touches whose finger is None (left unfingered by the search) are not
-    played, with a warning.
+    played, with a warning.  Nor are, in a hand not in ``strict``, the onset
+    groups the hand cannot play in turn with their fingers (a chord the search
+    fingered for a large hand, say), also with a warning.
 
     Returns
     -------
@@ -217,7 +220,7 @@ def build_motions(piece: Piece, fingers: dict, *, model=None, params=None, fps: 
     Raises
     ------
     NoFingeringError
-        If a hand cannot play its fingering (the message says why).
+        If a hand in ``strict`` cannot play its fingering (the message says why).
     """
     from pianofinger.evaluator import evaluate_fingering
 
@@ -236,12 +239,51 @@ def build_motions(piece: Piece, fingers: dict, *, model=None, params=None, fps: 
         if not touches:
             continue
         result = evaluate_fingering(touches, chosen, hand, model, params, motion_fps=fps)
+        if not result.feasible and hand not in strict:
+            touches, chosen, left_out = _playable_part(touches, chosen, hand, model, params, piece.path)
+            log.warning(f"{piece.path}, {hand.value} hand: {left_out} notes the hand cannot play with their "
+                        f"fingers are not drawn")
+            if not touches:
+                continue
+            result = evaluate_fingering(touches, chosen, hand, model, params, motion_fps=fps)
         if not result.feasible:
             raise NoFingeringError(located(piece.path, f"the {hand.value} hand cannot play this fingering: "
                                                        f"{result.reason}"))
         motions[hand] = result.motion
         played[hand] = tuple(chosen)
     return motions, played
+
+
+def _playable_part(touches, chosen, hand, model, params, path):
+    """``(touches, fingers, notes left out)``: ``touches`` played with ``chosen`` fingers less
+    each onset group the hand cannot play after the groups kept before it."""
+    from pianofinger.evaluator import DEFAULT_PARAMS
+    from pianofinger.evaluator.passage import PassageEvaluator
+    from pianofinger.hand import hand_model
+
+    model, params = model or hand_model("M"), params or DEFAULT_PARAMS
+    left_out = 0
+    while touches:
+        finger_of = {t.index: f for t, f in zip(touches, chosen, strict=True)}
+        evaluator = PassageEvaluator(touches, hand, model, params)
+        state, failed = evaluator.start(), None
+        for k, group in enumerate(evaluator.groups):
+            step = evaluator.extend(state, tuple(finger_of[t.index] for t in group))
+            if step.state is None:
+                failed = k
+                break
+            state = step.state
+        else:
+            if evaluator.finish(state).state is None:
+                failed = len(evaluator.groups) - 1
+        if failed is None:
+            break
+        dropped = {t.index for t in evaluator.groups[failed]}
+        left_out += len(dropped)
+        kept = [(t, f) for t, f in zip(touches, chosen, strict=True) if t.index not in dropped]
+        touches = check_touches([t for t, _ in kept], path)
+        chosen = tuple(f for _, f in kept)
+    return touches, chosen, left_out
 
 
 def prepare(piece: Piece, hands=(Hand.RIGHT, Hand.LEFT), *, measures: tuple[int, int] | None = None,
@@ -282,7 +324,8 @@ def prepare(piece: Piece, hands=(Hand.RIGHT, Hand.LEFT), *, measures: tuple[int,
         raise ValueError("a fingering given as text is for one hand only")
     fingers, sources = choose_fingers(piece, drawn, fingering, whole=whole if measures else None, model=model,
                                       params=params, progress=progress)
-    motions, played = build_motions(piece, fingers, model=model, params=params, fps=fps)
+    motions, played = build_motions(piece, fingers, model=model, params=params, fps=fps,
+                                    strict=tuple(h for h in drawn if sources[h] == GIVEN))
     if not motions:
         raise NoFingeringError(located(piece.path, "no note could be fingered"))
     title = piece.title or (piece.path.name if piece.path else "")

@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from pianofinger import FingeringError, Hand, ScoreError, Touch, load_piece
+from pianofinger import FingeringError, Hand, NoFingeringError, ScoreError, Touch, load_piece
 from pianofinger.drawing import (
     GIVEN,
     PRINTED,
@@ -272,3 +272,18 @@ def test_prepare_a_drawing_of_some_measures(monkeypatch):
     assert 2.5 < begin < 3.0 and 6.0 < end < 6.5
     with pytest.raises(ScoreError, match="left hand has no notes"):
         prepare(load_piece(FIXTURES / "c_major_scale_rh.musicxml"), (Hand.LEFT,))
+
+
+def test_printed_fingers_the_hand_cannot_play_are_left_out_of_the_drawing(caplog):
+    # C4-F5 (an eleventh) fingered 1-5, as the search fingers it for a large hand: the medium
+    # hand draws the notes around it and says what it left out
+    touches = check_touches([Touch(0, p, t, t + 0.4, 0.6, 0.5, Hand.RIGHT, finger=f)
+                             for p, t, f in ((64, 0.0, 3), (60, 0.4, 1), (77, 0.4, 5), (62, 0.8, 2))])
+    piece = replace(load_piece(FIXTURES / "c_major_scale_rh.musicxml"), right=touches, left=())
+    with caplog.at_level("WARNING", logger="pianofinger"):
+        drawing = prepare(piece, (Hand.RIGHT,), fps=20)
+    assert [t["pitch"] for t in drawing.motions[Hand.RIGHT].touches] == [64, 62]
+    assert drawing.fingers[Hand.RIGHT] == (3, 2)
+    assert "2 notes the hand cannot play with their fingers are not drawn" in caplog.text
+    with pytest.raises(NoFingeringError, match="span"):
+        prepare(piece, (Hand.RIGHT,), fingering="3 15 2", fps=20)

@@ -13,6 +13,7 @@ from pianofinger.evaluator.passage import PassageEvaluator
 from pianofinger.fingering import Fingering, HandFingering, SearchStats
 from pianofinger.hand import HandModel, hand_model
 from pianofinger.search.astar import SearchCounts, best_first
+from pianofinger.search.fallback import fallback_fingers
 from pianofinger.search.problem import FingeringProblem
 from pianofinger.timeline import group_members
 from pianofinger.touches import Hand, Piece, pitch_name
@@ -138,7 +139,11 @@ def _hand_in_worker(touches, model, params, options, queue) -> HandFingering:
 def find_hand_fingering(touches, hand: Hand, model: HandModel, params: ModelParams, *, alternatives: int = 0,
                         heuristic_weight: float = 1.0, budget: int | None = DEFAULT_BUDGET,
                         respect_printed: bool = True, progress=None) -> HandFingering:
-    """Finger one hand's touches; passages the hand cannot play are left unfingered with a warning.
+    """Finger one hand's touches.
+
+    Onset groups the hand cannot play (or cannot go on from) are left out of the
+    search, fingered on their own (:mod:`pianofinger.search.fallback`) and named
+    in a warning; six or more notes at once stay unfingered.
 
     Raises
     ------
@@ -149,27 +154,25 @@ def find_hand_fingering(touches, hand: Hand, model: HandModel, params: ModelPara
     touches = tuple(touches)
     groups = group_members(touches)
     played = {t.index: t for t in touches}  # as the hand plays them: a held note may be let go early
-    skipped: set[int] = set()
-    warnings: list[str] = []
+    skipped: dict[int, str] = {}  # groups left out of the search, and why
+    warnings: list[str] = []  # notes let go early
     for k, group in enumerate(groups):
         if len(group) > 5:
-            skipped.add(k)
-            warnings.append(_unplayable(group, f"{len(group)} notes at once in one hand"))
+            skipped[k] = f"{len(group)} notes at once in one hand"
     counts = SearchCounts()
     work = [0, 0]  # pose solves and lookups over all attempts
-    left_out = None  # (group left out last, its warning, the group before it)
+    left_out = None  # (group left out last, the group before it)
     while True:
         kept = [played[t.index] for k, g in enumerate(groups) if k not in skipped for t in g]
         if not kept:
-            return _hand_result(hand, touches, {}, {}, 0.0, warnings, (), counts, work, began)
+            fingers = _fallbacks(groups, skipped, warnings, hand, model, params, budget, respect_printed)
+            return _hand_result(hand, touches, fingers, {}, 0.0, warnings, (), counts, work, began)
         evaluator = PassageEvaluator(kept, hand, model, params)
         problem = FingeringProblem(kept, hand, model, params, heuristic_weight, respect_printed, evaluator)
         empty = [k for k, options in enumerate(problem._actions) if not options]
         if empty:
             for k in empty:
-                original = _original_group(groups, problem.groups[k])
-                skipped.add(original)
-                warnings.append(_unplayable(problem.groups[k], "wider than the hand can span"))
+                skipped[_original_group(groups, problem.groups[k])] = "wider than the hand can span"
             continue
         try:
             report = (lambda depth: progress(min(depth, len(groups)), len(groups))) if progress else None
@@ -188,27 +191,39 @@ def find_hand_fingering(touches, hand: Hand, model: HandModel, params: ModelPara
                 for touch in held:
                     played[touch.index] = replace(touch, end=max(group[0].start, touch.start + MIN_HOLD_S))
                 warnings.append(_released(held, group))
-            elif left_out is not None and before is not None and before == left_out[2]:
+            elif left_out is not None and before is not None and before == left_out[1]:
                 # the search died again right after the same group: that group, not the ones
                 # after it, is what the hand cannot play; put back the one left out in vain
-                skipped.discard(left_out[0])
-                warnings.remove(left_out[1])
-                skipped.add(before)
-                warnings.append(_unplayable(groups[before], f"the hand cannot play on from it ({err})"))
+                del skipped[left_out[0]]
+                skipped[before] = f"the hand cannot play on from it ({err})"
                 left_out = None
             else:
-                left_out = (_original_group(groups, group), _unplayable(group, str(err)), before)
-                skipped.add(left_out[0])
-                warnings.append(left_out[1])
+                left_out = (_original_group(groups, group), before)
+                skipped[left_out[0]] = str(err)
             continue
         if progress is not None:
             progress(len(groups), len(groups))
         best = nodes[0]
-        fingers, shares = _read_path(best, problem)
-        others = tuple((_fingers_in_order(touches, _read_path(n, problem)[0]), n.cost) for n in nodes[1:])
+        fingers, shares = problem.read_path(best)
+        fingers.update(_fallbacks(groups, skipped, warnings, hand, model, params, budget, respect_printed))
+        others = tuple((_fingers_in_order(touches, problem.read_path(n)[0]), n.cost) for n in nodes[1:])
         work[0] += evaluator.solves
         work[1] += evaluator.lookups
         return _hand_result(hand, touches, fingers, shares, best.cost, warnings, others, counts, work, began)
+
+
+def _fallbacks(groups, skipped, warnings, hand, model, params, budget, respect_printed) -> dict:
+    """Fingers by touch index for the ``skipped`` groups (index: why), each named in a warning
+    added to ``warnings``, in the order of the music."""
+    fingers = {}
+    for k in sorted(skipped):
+        chosen = fallback_fingers(groups[k], hand, model, params, budget, respect_printed)
+        if chosen is None:
+            warnings.append(_unplayable(groups[k], "left unfingered", skipped[k]))
+            continue
+        fingers.update((t.index, f) for t, f in zip(groups[k], chosen[0]))
+        warnings.append(_unplayable(groups[k], chosen[1], skipped[k]))
+    return fingers
 
 
 def _held_over(kept, group) -> list:
@@ -223,23 +238,6 @@ def _released(held, group) -> str:
     where = f"measure {held[0].measure}" if held[0].measure is not None else f"{held[0].start:.3f} s"
     return (f"{where}: {names} let go at {group[0].start:.3f} s: the hand cannot hold "
             f"{'it' if len(held) == 1 else 'them'} and play on (the pedal must)")
-
-
-def _read_path(node, problem: FingeringProblem):
-    """Fingers by touch index and each touch's share of the cost, from a goal node."""
-    chain = []
-    while node is not None:
-        chain.append(node)
-        node = node.parent
-    chain.reverse()  # start, group 0 placed, ..., last group placed, finished
-    fingers, shares = {}, {}
-    for k, group in enumerate(problem.groups):
-        action = chain[k + 1].action
-        stretch = chain[k + 2].cost - chain[k + 1].cost  # the time this group is being played
-        for touch, finger in zip(group, action):
-            fingers[touch.index] = finger
-            shares[touch.index] = stretch / len(group)
-    return fingers, shares
 
 
 def _fingers_in_order(touches, fingers: dict) -> tuple:
@@ -270,8 +268,8 @@ def _original_group(groups, group) -> int:
     return next(k for k, g in enumerate(groups) if any(t.index == first for t in g))
 
 
-def _unplayable(group, why: str) -> str:
+def _unplayable(group, what: str, why: str) -> str:
     names = "-".join(pitch_name(t.pitch) for t in group)
     measure = group[0].measure
     where = f"measure {measure}" if measure is not None else f"{group[0].start:.3f} s"
-    return f"{where}: {names} left unfingered: {why}"
+    return f"{where}: {names} {what}: {why}"

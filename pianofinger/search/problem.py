@@ -120,6 +120,22 @@ class FingeringProblem:
         """Index of the deepest onset group at which some extension failed."""
         return max(self._reasons) if self._reasons else None
 
+    def read_path(self, node) -> tuple[dict, dict]:
+        """Fingers by touch index and each touch's share of the cost, from a goal node."""
+        chain = []
+        while node is not None:
+            chain.append(node)
+            node = node.parent
+        chain.reverse()  # start, group 0 placed, ..., last group placed, finished
+        fingers, shares = {}, {}
+        for k, group in enumerate(self.groups):
+            action = chain[k + 1].action
+            stretch = chain[k + 2].cost - chain[k + 1].cost  # the time this group is being played
+            for touch, finger in zip(group, action):
+                fingers[touch.index] = finger
+                shares[touch.index] = stretch / len(group)
+        return fingers, shares
+
     # -- actions ----------------------------------------------------------------------------
 
     def choices(self, k: int) -> list[tuple[int, ...]]:

@@ -5,9 +5,11 @@ import math
 from pathlib import Path
 
 import numpy as np
+import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from pianofinger import keyboard as kb
 from pianofinger.errors import NoFingeringError
 from pianofinger.evaluator.params import DEFAULT_PARAMS
 from pianofinger.evaluator.passage import PassageEvaluator
@@ -16,6 +18,7 @@ from pianofinger.evaluator.succession import SKIP_CLASSES, SUCCESSION_CLASSES
 from pianofinger.hand import hand_model
 from pianofinger.search import find_fingering, find_hand_fingering
 from pianofinger.search.astar import Deferred, SearchCounts, best_first
+from pianofinger.search.fallback import spread_by_pitch
 from pianofinger.search.problem import FingeringProblem
 from pianofinger.touches import Hand, Touch, check_touches, make_piece
 
@@ -184,18 +187,41 @@ def test_chord_fingers_follow_pitch_order_in_each_hand():
     assert list(left.fingers) == sorted(left.fingers, reverse=True)
 
 
-def test_unplayable_chords_are_left_unfingered_with_a_warning(caplog):
+def test_unplayable_chords_are_fingered_outside_the_search_with_a_warning(caplog):
+    # two octaves no hand spans get their fingers by pitch order; six notes at once stay unfingered
     notes = [([60], 0.3, 0.5), ([48, 72], 0.5, 0.5), ([60, 62, 64, 65, 67, 69], 0.5, 0.5), ([64], 0.3, 0.5)]
     touches = passage(notes)
     piece = make_piece(touches, None, "test")
     with caplog.at_level("WARNING", logger="pianofinger"):
         result = find_fingering(piece, hands=(Hand.RIGHT,)).right
     by_pitch = {(t.start, t.pitch): f for t, f in zip(result.touches, result.fingers)}
-    assert by_pitch[(0.3, 48)] is None and by_pitch[(0.3, 72)] is None
+    assert by_pitch[(0.3, 48)] == 1 and by_pitch[(0.3, 72)] == 5
     assert all(by_pitch[(0.8, p)] is None for p in (60, 62, 64, 65, 67, 69))
     assert by_pitch[(0.0, 60)] is not None and by_pitch[(1.3, 64)] is not None
-    messages = " ".join(result.warnings)
-    assert "wider than the hand can span" in messages and "6 notes at once" in messages
+    assert result.warnings == ("0.300 s: C3-C5 fingered by pitch order: wider than the hand can span",
+                               "0.800 s: C4-D4-E4-F4-G4-A4 left unfingered: 6 notes at once in one hand")
+
+
+def test_a_chord_wider_than_the_hand_is_fingered_for_a_large_hand():
+    # C4-F5, an eleventh: beyond the medium hand's thumb and little finger, within the large one's
+    touches = check_touches([Touch(0, 60, 0.0, 0.5, 0.6, 0.5, Hand.RIGHT), Touch(0, 77, 0.0, 0.5, 0.6, 0.5, Hand.RIGHT),
+                             Touch(0, 64, 0.5, 1.0, 0.6, 0.5, Hand.RIGHT)])
+    width = kb.key_center_x(77) - kb.key_center_x(60)
+    assert flat_pair_spans(hand_model("M"))[0, 4] < width < flat_pair_spans(hand_model("L"))[0, 4]
+    result = find_hand_fingering(touches, Hand.RIGHT, MODEL, DEFAULT_PARAMS)
+    assert result.fingers[:2] == (1, 5) and result.fingers[2] in range(1, 6)
+    assert result.warnings == ("0.000 s: C4-F5 fingered for a large hand: wider than the hand can span",)
+
+
+@pytest.mark.parametrize("pitches, right, left", [
+    ([48, 72], (1, 5), (5, 1)),
+    ([60, 64, 67], (1, 3, 5), (5, 3, 1)),
+    ([45, 51, 54, 60], (1, 2, 3, 5), (5, 4, 3, 1)),
+    ([57, 59, 63, 66, 71], (1, 2, 3, 4, 5), (5, 4, 3, 2, 1)),
+])
+def test_fingers_spread_by_pitch_follow_the_keys(pitches, right, left):
+    assert spread_by_pitch(pitches, Hand.RIGHT) == right
+    assert spread_by_pitch(pitches, Hand.LEFT) == left
 
 
 def test_the_search_is_deterministic():
@@ -249,6 +275,7 @@ def test_a_group_the_hand_cannot_play_on_from_is_left_out_not_the_groups_after_i
     touches = check_touches([Touch(0, p, t, t + 0.5, 0.6, 1.0, Hand.RIGHT) for ps, t in notes for p in ps])
     result = find_hand_fingering(touches, Hand.RIGHT, hand_model("M"), DEFAULT_PARAMS)
     fingered = {t.pitch if t.start != 0.5 else "chord": f for t, f in zip(result.touches, result.fingers)}
-    assert [f for t, f in zip(result.touches, result.fingers) if t.start == 0.5] == [None, None, None]
+    chord = [f for t, f in zip(result.touches, result.fingers) if t.start == 0.5]
+    assert None not in chord and chord == sorted(chord)  # fingered on its own, outside the search
     assert all(f is not None for t, f in zip(result.touches, result.fingers) if t.start != 0.5), fingered
-    assert len(result.warnings) == 1 and "C4-E4-G4 left unfingered" in result.warnings[0]
+    assert len(result.warnings) == 1 and "C4-E4-G4 fingered on its own" in result.warnings[0]
