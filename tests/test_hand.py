@@ -151,3 +151,22 @@ def test_a_plane_out_of_reach_is_an_error():
     flat[2, 1] = np.radians(90.0)  # the middle finger pointing straight down: the shorter index cannot follow
     with pytest.raises(ValueError, match="Digit 2 cannot reach"):
         postures_on_plane(model, flat, plane_digit=2)
+
+
+@pytest.mark.parametrize("size", ["S", "M", "L"])
+def test_the_relaxed_posture_is_the_nearest_on_the_plane(size):
+    # at the constrained minimum of |q - curl|^2 with the tip's height fixed, q - curl is
+    # parallel to the gradient of the height (no joint of these postures is at a limit)
+    from pianofinger.evaluator.kinematics import digit_chain
+    from pianofinger.hand import RELAXED_CURL_DEG
+
+    model = hand_model(size)
+    curl = np.clip(np.radians(RELAXED_CURL_DEG), model.limits[:, :, 0], model.limits[:, :, 1])
+    for digit in range(4):
+        q = model.neutral[digit]
+        assert np.all((model.limits[digit, :, 0] < q) & (q < model.limits[digit, :, 1]))
+        gradient = np.array([(digit_chain(model, digit, q + e)[-1, 2] - digit_chain(model, digit, q - e)[-1, 2]) / 2e-7
+                             for e in np.eye(3) * 1e-7])
+        away = q - curl[digit]
+        across = away - away @ gradient / (gradient @ gradient) * gradient
+        assert np.abs(across).max() < 1e-8, (digit, across)
