@@ -6,7 +6,9 @@ rad), the joints shared by the idle fingers 2-5 and those of an idle thumb:
 ``args`` is the tuple built by :meth:`pianofinger.evaluator.pose.PoseSolver.solve`:
 (full, free, bases, base_rotations, segments, couplings, limits, nonidle,
 touching, hard, targets, q_start, neutral, weights, orientation weights,
-weak-finger penalties, tip clearance, key clearance, anchor, anchor_rate).
+weak-finger penalties, tip clearance, key clearance, anchor, anchor_rate, memo).
+``memo`` (:data:`MEMO_SIZE`) keeps the last wrist pose and what the inverse
+kinematics of the non-idle digits made of it (:func:`_posture`).
 
 When ``anchor_rate`` (1/s) is positive, G also counts the hand-motion term
 for moving the wrist from the pose ``anchor`` of the previous frame, which
@@ -29,6 +31,9 @@ from pianofinger.evaluator.kinematics import base_into, chain, ik_into, rotation
 
 #: Number of unknowns before sharing: wrist 6, idle fingers 2-5 (shared) 3, idle thumb 3.
 N_VARIABLES = 12
+#: Floats in the memo of the last inverse kinematics: a valid flag, the wrist (6), and the
+#: postures (5, 3), IK residuals (5), joint points (5, 4, 3) and tip directions (5, 3).
+MEMO_SIZE = 1 + 6 + 15 + 5 + 60 + 15
 #: Lever (m) at which wrist rotations count as displacement in the hand-motion term.
 WRIST_LEVER = 0.05
 HAND_MOTION = COST_TERMS["hand_motion"].index
@@ -48,12 +53,18 @@ def _posture(z, args):
     """Postures, IK residuals, points and tip directions of the hand for full variables z.
 
     Non-idle digits are solved by IK from the warm start ``q_start`` every
-    time, so G is a pure function of z.  All scratch space is allocated once
-    per call: at a few microseconds per call, allocation would dominate.
+    time, so G is a pure function of z.  Their IK depends on the wrist alone,
+    so when the wrist is the one of the last call (Powell moving only idle
+    joints) it is read from the memo instead, which gives the same bits.  All
+    scratch space is allocated once per call: at a few microseconds per call,
+    allocation would dominate.
     """
     (_, _, bases, rotations, segments, couplings, limits, nonidle, _, hard, targets, q_start,
-     _, _, _, _, _, _, _, _) = args
+     _, _, _, _, _, _, _, _, memo) = args
     wrist = z[:6]
+    remembered = memo[0] == 1.0
+    for i in range(6):
+        remembered = remembered and memo[1 + i] == wrist[i]
     rotation = np.empty((3, 3))
     rotation_into(wrist, rotation)
     origin = np.empty(3)
@@ -66,6 +77,9 @@ def _posture(z, args):
     points = np.empty((5, 4, 3))
     tip_dirs = np.empty((5, 3))
     for d in range(5):
+        if nonidle[d] and remembered:
+            _recall(memo, d, postures, residuals, points, tip_dirs)
+            continue
         thumb = d == 0
         base_into(wrist, rotation, bases[d], rotations[d], origin, frame)
         if nonidle[d]:
@@ -79,13 +93,45 @@ def _posture(z, args):
             chain(origin, frame, segments[d], couplings, thumb, postures[d], points[d], frames)
         for k in range(3):
             tip_dirs[d, k] = frames[5, k, 1]
+    if not remembered:
+        _remember(memo, wrist, nonidle, postures, residuals, points, tip_dirs)
     return postures, residuals, points, tip_dirs
+
+
+@numba.njit(cache=True)
+def _remember(memo, wrist, nonidle, postures, residuals, points, tip_dirs):
+    """Store the wrist and the non-idle digits' IK results in ``memo`` (layout: MEMO_SIZE)."""
+    memo[0] = 1.0
+    for i in range(6):
+        memo[1 + i] = wrist[i]
+    for d in range(5):
+        if nonidle[d]:
+            for k in range(3):
+                memo[7 + 3 * d + k] = postures[d, k]
+                memo[27 + 3 * d + k] = tip_dirs[d, k]
+            memo[22 + d] = residuals[d]
+            for j in range(4):
+                for k in range(3):
+                    memo[42 + 12 * d + 3 * j + k] = points[d, j, k]
+
+
+@numba.njit(cache=True)
+def _recall(memo, d, postures, residuals, points, tip_dirs):
+    """Read digit ``d``'s IK results from ``memo`` (see :func:`_remember`)."""
+    for k in range(3):
+        postures[d, k] = memo[7 + 3 * d + k]
+        tip_dirs[d, k] = memo[27 + 3 * d + k]
+    residuals[d] = memo[22 + d]
+    for j in range(4):
+        for k in range(3):
+            points[d, j, k] = memo[42 + 12 * d + 3 * j + k]
 
 
 @numba.njit(cache=True)
 def pose_terms(z, args):
     """Raw cost terms, postures, IK residuals and joint points for full variables z."""
-    (_, _, _, _, _, _, _, nonidle, touching, hard, _, _, neutral, _, orient_w, weak_w, tip_clear, key_clear, _, _) = args
+    (_, _, _, _, _, _, _, nonidle, touching, hard, _, _, neutral, _, orient_w, weak_w, tip_clear, key_clear, _, _,
+     _) = args
     postures, residuals, points, tip_dirs = _posture(z, args)
     terms = term_kernel(
         points, tip_dirs, touching, nonidle, hard, z[:6], postures, neutral, residuals, orient_w, weak_w, tip_clear, key_clear

@@ -21,7 +21,7 @@ import numpy as np
 from pianofinger.arithmetic import matrix_product, weighted_sum
 from pianofinger.evaluator.costs import COST_TERMS, default_weights
 from pianofinger.evaluator.kinematics import digit_pose, hand_points
-from pianofinger.evaluator.objective import N_VARIABLES, expand, pose_terms
+from pianofinger.evaluator.objective import MEMO_SIZE, N_VARIABLES, expand, pose_terms
 from pianofinger.evaluator.params import ModelParams
 from pianofinger.evaluator.powell import minimize_powell
 from pianofinger.hand import HandModel
@@ -188,6 +188,7 @@ class PoseSolver:
             nonidle, touching, hard, targets, q_start, m.neutral, self._minimised, self._orient, self._weak,
             float(p.tip_clearance), float(p.key_clearance),
             np.zeros(6) if anchor is None else np.asarray(anchor, dtype=float), float(anchor_rate),
+            np.zeros(MEMO_SIZE),
         )
 
     def solve(self, targets, nonidle, touching, hard, start=None, start_postures=None, anchor_rate=0.0) -> PoseSolution:

@@ -6,6 +6,8 @@ import functools
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from scipy.optimize import minimize
 
 from pianofinger.evaluator.objective import pose_objective
@@ -128,3 +130,19 @@ def test_is_deterministic():
     second = minimize_powell(args, x0, lower, upper, scales, *settings)
     np.testing.assert_array_equal(first[0], second[0])
     assert first[1] == second[1]
+
+
+@settings(max_examples=60, deadline=None)
+@given(case=st.sampled_from(sorted(CASES)), idle=st.lists(st.floats(-0.2, 0.2), min_size=6, max_size=6),
+       wrist=st.lists(st.floats(-0.01, 0.01), min_size=6, max_size=6))
+def test_the_remembered_inverse_kinematics_gives_the_same_cost(case, idle, wrist):
+    # G with the wrist of the previous call (its IK read from the memo) equals G computed afresh
+    args, x0, lower, upper, _ = problem(*CASES[case])
+    moved = x0.copy()
+    moved[:6] = np.clip(x0[:6] + np.array(wrist), lower[:6], upper[:6])
+    other = moved.copy()
+    other[6:] = np.clip(other[6:] + np.array(idle)[:other.size - 6], lower[6:], upper[6:])
+    pose_objective(moved, args)  # fills the memo with this wrist
+    remembered = pose_objective(other, args)
+    fresh_args, *_ = problem(*CASES[case])
+    assert remembered == pose_objective(other, fresh_args)
