@@ -205,8 +205,9 @@ def find_hand_fingering(touches, hand: Hand, model: HandModel, params: ModelPara
             progress(len(groups), len(groups))
         best = nodes[0]
         fingers, shares = problem.read_path(best)
-        fingers.update(_fallbacks(groups, skipped, warnings, hand, model, params, budget, respect_printed))
-        others = tuple((_fingers_in_order(touches, problem.read_path(n)[0]), n.cost) for n in nodes[1:])
+        outside = _fallbacks(groups, skipped, warnings, hand, model, params, budget, respect_printed)
+        fingers.update(outside)
+        others = tuple((_fingers_in_order(touches, {**problem.read_path(n)[0], **outside}), n.cost) for n in nodes[1:])
         work[0] += evaluator.solves
         work[1] += evaluator.lookups
         return _hand_result(hand, touches, fingers, shares, best.cost, warnings, others, counts, work, began)
@@ -219,10 +220,10 @@ def _fallbacks(groups, skipped, warnings, hand, model, params, budget, respect_p
     for k in sorted(skipped):
         chosen = fallback_fingers(groups[k], hand, model, params, budget, respect_printed)
         if chosen is None:
-            warnings.append(_unplayable(groups[k], "left unfingered", skipped[k]))
+            warnings.append(_left_out_warning(groups[k], "left unfingered", skipped[k]))
             continue
         fingers.update((t.index, f) for t, f in zip(groups[k], chosen[0]))
-        warnings.append(_unplayable(groups[k], chosen[1], skipped[k]))
+        warnings.append(_left_out_warning(groups[k], chosen[1], skipped[k]))
     return fingers
 
 
@@ -268,7 +269,9 @@ def _original_group(groups, group) -> int:
     return next(k for k, g in enumerate(groups) if any(t.index == first for t in g))
 
 
-def _unplayable(group, what: str, why: str) -> str:
+def _left_out_warning(group, what: str, why: str) -> str:
+    """The warning for a group left out of the search: where, which notes, ``what`` became of
+    them and ``why``."""
     names = "-".join(pitch_name(t.pitch) for t in group)
     measure = group[0].measure
     where = f"measure {measure}" if measure is not None else f"{group[0].start:.3f} s"

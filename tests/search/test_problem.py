@@ -208,9 +208,10 @@ def test_a_chord_wider_than_the_hand_is_fingered_for_a_large_hand():
                              Touch(0, 64, 0.5, 1.0, 0.6, 0.5, Hand.RIGHT)])
     width = kb.key_center_x(77) - kb.key_center_x(60)
     assert flat_pair_spans(hand_model("M"))[0, 4] < width < flat_pair_spans(hand_model("L"))[0, 4]
-    result = find_hand_fingering(touches, Hand.RIGHT, MODEL, DEFAULT_PARAMS)
+    result = find_hand_fingering(touches, Hand.RIGHT, MODEL, DEFAULT_PARAMS, alternatives=1)
     assert result.fingers[:2] == (1, 5) and result.fingers[2] in range(1, 6)
     assert result.warnings == ("0.000 s: C4-F5 fingered for a large hand: wider than the hand can span",)
+    assert [fingers[:2] for fingers, _ in result.alternatives] == [(1, 5)]  # alternatives carry it too
 
 
 @pytest.mark.parametrize("pitches, right, left", [
