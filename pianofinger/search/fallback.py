@@ -6,8 +6,9 @@ get fingers, chosen outside the search: the group alone, searched for the
 user's hand (a group the hand can play but not go on from), then for the
 large hand (many pianists span a ninth or a tenth, which the medium hand
 cannot); if neither can play it, the fingers spread over the chord by pitch
-(:func:`spread_by_pitch`).  Six or more notes at once in one hand stay
-unfingered: no hand plays them.
+(:func:`spread_by_pitch`), keeping the fingers printed in the score.  Six or
+more notes at once in one hand stay unfingered (no hand plays them), and so
+does a group whose printed fingers no spread by pitch can keep.
 """
 
 from __future__ import annotations
@@ -36,7 +37,7 @@ def fallback_fingers(group, hand: Hand, model: HandModel, params: ModelParams, b
                      respect_printed: bool) -> tuple[tuple[int, ...], str] | None:
     """Fingers for the touches of ``group`` (low to high pitch) and how they were chosen
     (:data:`ON_ITS_OWN`, :data:`FOR_A_LARGE_HAND` or :data:`BY_PITCH`), or None for more
-    than five notes."""
+    than five notes or printed fingers no spread by pitch keeps (the score's fingers stay)."""
     if len(group) > 5:
         return None
     fingers = _searched_alone(group, hand, model, params, budget, respect_printed)
@@ -48,7 +49,9 @@ def fallback_fingers(group, hand: Hand, model: HandModel, params: ModelParams, b
         fingers = _searched_alone(group, hand, large, params, budget, respect_printed, PoseCache())
         if fingers is not None:
             return fingers, FOR_A_LARGE_HAND
-    return spread_by_pitch([t.pitch for t in group], hand), BY_PITCH
+    printed = tuple(t.finger if respect_printed else None for t in group)
+    fingers = spread_by_pitch([t.pitch for t in group], hand, printed)
+    return None if fingers is None else (fingers, BY_PITCH)
 
 
 def _searched_alone(group, hand, model, params, budget, respect_printed, cache=None) -> tuple[int, ...] | None:
@@ -65,15 +68,23 @@ def _searched_alone(group, hand, model, params, budget, respect_printed, cache=N
     return tuple(fingers[t.index] for t in group)
 
 
-def spread_by_pitch(pitches, hand: Hand) -> tuple[int, ...]:
+def spread_by_pitch(pitches, hand: Hand, fixed=None) -> tuple[int, ...] | None:
     """Fingers for keys ``pitches`` (MIDI, ascending, at most five) spread as the keys are:
     of the fingerings in pitch order, the one whose fingers, counted from the thumb, lie
     nearest (least squares) to the keys' places between the outer two scaled onto 1-5.
-    The right hand's thumb takes the lowest key, the left hand's the highest."""
+    The right hand's thumb takes the lowest key, the left hand's the highest.  ``fixed``
+    (a finger or None per key) keeps the fingers given; None if no fingering in pitch
+    order does."""
     xs = [key_center_x(p) for p in pitches]
     width = xs[-1] - xs[0]
     ideal = [1.0 + 4.0 * (x - xs[0]) / width if width > 0.0 else 3.0 for x in xs]
-    if hand is Hand.LEFT:
+    fixed = list(fixed) if fixed is not None else [None] * len(pitches)
+    if hand is Hand.LEFT:  # counted from the thumb, the highest key first
         ideal = [6.0 - v for v in reversed(ideal)]
-    best = min(combinations(range(1, 6), len(pitches)), key=lambda c: sum((f - v) ** 2 for f, v in zip(c, ideal)))
+        fixed.reverse()
+    allowed = [c for c in combinations(range(1, 6), len(pitches))
+               if all(f is None or f == g for f, g in zip(fixed, c))]
+    if not allowed:
+        return None
+    best = min(allowed, key=lambda c: sum((f - v) ** 2 for f, v in zip(c, ideal)))
     return best if hand is Hand.RIGHT else tuple(reversed(best))

@@ -225,6 +225,12 @@ def test_fingers_spread_by_pitch_follow_the_keys(pitches, right, left):
     assert spread_by_pitch(pitches, Hand.LEFT) == left
 
 
+def test_a_spread_by_pitch_keeps_the_printed_fingers():
+    assert spread_by_pitch([48, 60, 72], Hand.RIGHT, (None, 2, None)) == (1, 2, 5)
+    assert spread_by_pitch([48, 60, 72], Hand.LEFT, (None, 4, None)) == (5, 4, 1)
+    assert spread_by_pitch([48, 60, 72], Hand.RIGHT, (None, 1, None)) is None  # nothing below the thumb
+
+
 def test_the_search_is_deterministic():
     touches = passage([([60], 0.25, 1.0), ([64], 0.25, 1.0), ([62], 0.25, 1.0), ([67], 0.25, 1.0), ([65], 0.5, 0.5)])
     first = find_hand_fingering(touches, Hand.RIGHT, MODEL, DEFAULT_PARAMS)
