@@ -223,6 +223,7 @@ def build_motions(piece: Piece, fingers: dict, *, model=None, params=None, fps: 
         If a hand in ``strict`` cannot play its fingering (the message says why).
     """
     from pianofinger.evaluator import evaluate_fingering
+    from pianofinger.timeline import group_members
 
     motions, played = {}, {}
     for hand in (Hand.RIGHT, Hand.LEFT):
@@ -233,19 +234,23 @@ def build_motions(piece: Piece, fingers: dict, *, model=None, params=None, fps: 
         if any(f is None for f in chosen):
             missing = sum(f is None for f in chosen)
             log.warning(f"{piece.path}, {hand.value} hand: {missing} unfingered notes are not drawn")
-            kept = [(t, f) for t, f in zip(touches, chosen, strict=True) if f is not None]
-            touches = check_touches([t for t, _ in kept], piece.path)
-            chosen = tuple(f for _, f in kept)
+            touches, chosen = _kept(touches, chosen, lambda t, f: f is not None, piece.path)
         if not touches:
             continue
         result = evaluate_fingering(touches, chosen, hand, model, params, motion_fps=fps)
-        if not result.feasible and hand not in strict:
-            touches, chosen, left_out = _playable_part(touches, chosen, hand, model, params, piece.path)
+        left_out = 0
+        while not result.feasible and hand not in strict and touches:
+            # leave out the group the hand cannot play after the ones before it, and try again
+            dropped = {t.index for t in group_members(touches)[result.failed_group]}
+            left_out += len(dropped)
+            touches, chosen = _kept(touches, chosen, lambda t, f: t.index not in dropped, piece.path)
+            if touches:
+                result = evaluate_fingering(touches, chosen, hand, model, params, motion_fps=fps)
+        if left_out:
             log.warning(f"{piece.path}, {hand.value} hand: {left_out} notes the hand cannot play with their "
                         f"fingers are not drawn")
-            if not touches:
-                continue
-            result = evaluate_fingering(touches, chosen, hand, model, params, motion_fps=fps)
+        if not touches:
+            continue
         if not result.feasible:
             raise NoFingeringError(located(piece.path, f"the {hand.value} hand cannot play this fingering: "
                                                        f"{result.reason}"))
@@ -254,36 +259,11 @@ def build_motions(piece: Piece, fingers: dict, *, model=None, params=None, fps: 
     return motions, played
 
 
-def _playable_part(touches, chosen, hand, model, params, path):
-    """``(touches, fingers, notes left out)``: ``touches`` played with ``chosen`` fingers less
-    each onset group the hand cannot play after the groups kept before it."""
-    from pianofinger.evaluator import DEFAULT_PARAMS
-    from pianofinger.evaluator.passage import PassageEvaluator
-    from pianofinger.hand import hand_model
-
-    model, params = model or hand_model("M"), params or DEFAULT_PARAMS
-    left_out = 0
-    while touches:
-        finger_of = {t.index: f for t, f in zip(touches, chosen, strict=True)}
-        evaluator = PassageEvaluator(touches, hand, model, params)
-        state, failed = evaluator.start(), None
-        for k, group in enumerate(evaluator.groups):
-            step = evaluator.extend(state, tuple(finger_of[t.index] for t in group))
-            if step.state is None:
-                failed = k
-                break
-            state = step.state
-        else:
-            if evaluator.finish(state).state is None:
-                failed = len(evaluator.groups) - 1
-        if failed is None:
-            break
-        dropped = {t.index for t in evaluator.groups[failed]}
-        left_out += len(dropped)
-        kept = [(t, f) for t, f in zip(touches, chosen, strict=True) if t.index not in dropped]
-        touches = check_touches([t for t, _ in kept], path)
-        chosen = tuple(f for _, f in kept)
-    return touches, chosen, left_out
+def _kept(touches, chosen, keep, path) -> tuple:
+    """``(touches, fingers)`` of the touches and their ``chosen`` fingers for which
+    ``keep(touch, finger)`` holds, the touches checked (indexed) again."""
+    kept = [(t, f) for t, f in zip(touches, chosen, strict=True) if keep(t, f)]
+    return check_touches([t for t, _ in kept], path), tuple(f for _, f in kept)
 
 
 def prepare(piece: Piece, hands=(Hand.RIGHT, Hand.LEFT), *, measures: tuple[int, int] | None = None,

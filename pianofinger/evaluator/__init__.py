@@ -47,6 +47,11 @@ class Evaluation:
         The hand sampled at a frame rate, when asked for.
     solves, lookups : int
         Pose optimisations run and asked for (the rest came from the cache).
+    samples : tuple of (float, float)
+        The sampled instants (s) and the cost rate at each.
+    failed_group : int or None
+        When infeasible, the onset group (0 the first, in ``group_members`` order) the
+        hand could not play after the ones before it.
     """
 
     cost: float
@@ -57,6 +62,7 @@ class Evaluation:
     solves: int = 0
     lookups: int = 0
     samples: tuple[tuple[float, float], ...] = field(default=())
+    failed_group: int | None = None
 
 
 def evaluate_fingering(
@@ -103,17 +109,18 @@ def evaluate_fingering(
     total = np.zeros(len(TERM_NAMES))
     plans = {}
     samples: list[tuple[float, float]] = []
-    for group in group_members(touches):
+    groups = group_members(touches)
+    for k, group in enumerate(groups):
         step = evaluator.extend(state, tuple(finger_of[t.index] for t in group))
         if step.state is None:
-            return _infeasible(step.reason, evaluator)
+            return _infeasible(step.reason, evaluator, k)
         total += step.terms
         samples += step.samples
         plans.update({p.index: p for p in step.plans})
         state = step.state
     final = evaluator.finish(state)
     if final.state is None:
-        return _infeasible(final.reason, evaluator)
+        return _infeasible(final.reason, evaluator, len(groups) - 1)
     total += final.terms
     samples += final.samples
     motion = None
@@ -131,10 +138,9 @@ def evaluate_fingering(
     )
 
 
-def _infeasible(reason: str, evaluator: PassageEvaluator) -> Evaluation:
-    return Evaluation(
-        float("inf"), False, reason, dict.fromkeys(TERM_NAMES, 0.0), None, evaluator.solves, evaluator.lookups
-    )
+def _infeasible(reason: str, evaluator: PassageEvaluator, group: int) -> Evaluation:
+    return Evaluation(float("inf"), False, reason, dict.fromkeys(TERM_NAMES, 0.0), None, evaluator.solves,
+                      evaluator.lookups, failed_group=group)
 
 
 def fingers_from_groups(touches, groups) -> tuple[int, ...]:
