@@ -49,12 +49,16 @@ def assert_infeasible(evaluation, *words):
 
 
 def test_one_finger_on_two_simultaneous_keys():
-    assert_infeasible(evaluate_fingering(chord([60, 64]), [1, 1]), "one finger on two simultaneous keys", "C4")
+    evaluation = evaluate_fingering(chord([60, 64]), [1, 1])
+    assert_infeasible(evaluation, "one finger on two simultaneous keys", "C4")
+    assert evaluation.failed_group == 0
 
 
 def test_a_repeated_finger_with_no_time_to_lift():
     touches = line([60, 62], step=0.05)
-    assert_infeasible(evaluate_fingering(touches, [2, 2]), "finger 2", "no time to lift", "C4", "D4")
+    evaluation = evaluate_fingering(touches, [2, 2])
+    assert_infeasible(evaluation, "finger 2", "no time to lift", "C4", "D4")
+    assert evaluation.failed_group == 1  # the second note cannot follow the first
     repeated = line([60, 60], step=0.05)
     assert_infeasible(evaluate_fingering(repeated, [3, 3]), "no time to lift")
     # the same at a walking pace is fine
