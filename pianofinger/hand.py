@@ -145,7 +145,7 @@ class HandModel:
         the relaxed curl (:data:`RELAXED_CURL_DEG`) that puts every fingertip of a level hand
         on the plane of the curled little fingertip, as a hand resting on the keys holds
         them (computed once: the pose solver reads it for every solve)."""
-        from pianofinger.evaluator.kinematics import postures_on_plane
+        from pianofinger.evaluator.relaxed import postures_on_plane
 
         curl = np.clip(np.radians(RELAXED_CURL_DEG), self.limits[:, :, 0], self.limits[:, :, 1])
         return postures_on_plane(self, curl, plane_digit=4)

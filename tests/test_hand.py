@@ -144,7 +144,7 @@ def test_palm_arches_toward_the_little_finger():
 
 
 def test_a_plane_out_of_reach_is_an_error():
-    from pianofinger.evaluator.kinematics import postures_on_plane
+    from pianofinger.evaluator.relaxed import postures_on_plane
 
     model = hand_model("M")
     flat = np.zeros((5, 3))

@@ -27,7 +27,8 @@ import numpy as np
 
 from pianofinger.arithmetic import weighted_sum
 from pianofinger.evaluator.costs import COST_TERMS, term_kernel
-from pianofinger.evaluator.kinematics import base_into, chain, ik_into, rotation_into
+from pianofinger.evaluator.ik import ik_into
+from pianofinger.evaluator.kinematics import base_into, chain, rotation_into
 
 #: Number of unknowns before sharing: wrist 6, idle fingers 2-5 (shared) 3, idle thumb 3.
 N_VARIABLES = 12

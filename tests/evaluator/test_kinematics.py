@@ -1,4 +1,4 @@
-"""Forward and inverse kinematics of the digits (pianofinger.evaluator.kinematics)."""
+"""Forward and inverse kinematics of the digits (pianofinger.evaluator.kinematics and .ik)."""
 
 from __future__ import annotations
 
@@ -7,14 +7,12 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from pianofinger.evaluator.ik import IK_TOLERANCE, _thumb_ik_into, joint_angles_from_target
 from pianofinger.evaluator.kinematics import (
-    IK_TOLERANCE,
-    _thumb_ik_into,
     base_into,
     digit_chain,
     digit_jacobian,
     fingertips_from_pose,
-    joint_angles_from_target,
     wrist_rotation,
 )
 from pianofinger.hand import hand_model
