@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from pianofinger.arithmetic import weighted_sum
 from pianofinger.evaluator.ik import IK_TOLERANCE
 from pianofinger.evaluator.kinematics import digit_chain
 from pianofinger.hand import HandModel
@@ -67,24 +68,21 @@ def _nearest_on_plane(model: HandModel, digit: int, curl: np.ndarray, height: fl
     def held(q, direction):
         return ((q <= low) & (direction < 0.0)) | ((q >= high) & (direction > 0.0))
 
-    def dot(a, b):
-        return float(a[0]) * float(b[0]) + float(a[1]) * float(b[1]) + float(a[2]) * float(b[2])
-
     q = np.clip(curl, low, high)
     for _ in range(_PLANE_ITERATIONS):
         g = gradient(q)
-        onto = -(tip_height(q) - height) * g
-        g_free = np.where(held(q, onto), 0.0, g)
-        if dot(g_free, g_free) == 0.0:
+        above = tip_height(q) - height
+        g_free = np.where(held(q, -above * g), 0.0, g)
+        if weighted_sum(g_free, g_free) == 0.0:
             break
-        q = np.clip(q - (tip_height(q) - height) / dot(g_free, g_free) * g_free, low, high)
+        q = np.clip(q - above / weighted_sum(g_free, g_free) * g_free, low, high)
         g = gradient(q)
         toward = curl - q
         free = ~held(q, toward)
         g_free = np.where(free, g, 0.0)
         toward = np.where(free, toward, 0.0)
-        if dot(g_free, g_free) > 0.0:
-            toward = toward - dot(toward, g_free) / dot(g_free, g_free) * g_free
+        if weighted_sum(g_free, g_free) > 0.0:
+            toward = toward - weighted_sum(toward, g_free) / weighted_sum(g_free, g_free) * g_free
         moved = np.clip(q + toward, low, high)
         if np.array_equal(moved, q):
             break

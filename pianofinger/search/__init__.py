@@ -169,7 +169,7 @@ def find_hand_fingering(touches, hand: Hand, model: HandModel, params: ModelPara
             return _hand_result(hand, touches, fingers, {}, 0.0, warnings, (), counts, work, began)
         evaluator = PassageEvaluator(kept, hand, model, params)
         problem = FingeringProblem(kept, hand, model, params, heuristic_weight, respect_printed, evaluator)
-        empty = [k for k, options in enumerate(problem._actions) if not options]
+        empty = problem.unplayable_groups()
         if empty:
             for k in empty:
                 skipped[_original_group(groups, problem.groups[k])] = "wider than the hand can span"

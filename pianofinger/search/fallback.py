@@ -13,6 +13,7 @@ does a group whose printed fingers no spread by pitch can keep.
 
 from __future__ import annotations
 
+import functools
 from itertools import combinations
 
 from pianofinger.errors import NoFingeringError
@@ -43,7 +44,7 @@ def fallback_fingers(group, hand: Hand, model: HandModel, params: ModelParams, b
     fingers = _searched_alone(group, hand, model, params, budget, respect_printed)
     if fingers is not None:
         return fingers, ON_ITS_OWN
-    large = hand_model(LARGE_HAND)
+    large = _large_hand()
     if large.length > model.length:
         # a cache of its own: the process's shared cache belongs to the user's hand
         fingers = _searched_alone(group, hand, large, params, budget, respect_printed, PoseCache())
@@ -54,11 +55,17 @@ def fallback_fingers(group, hand: Hand, model: HandModel, params: ModelParams, b
     return None if fingers is None else (fingers, BY_PITCH)
 
 
+@functools.cache
+def _large_hand() -> HandModel:
+    """The :data:`LARGE_HAND` model, built once per process (its relaxed posture takes a solve)."""
+    return hand_model(LARGE_HAND)
+
+
 def _searched_alone(group, hand, model, params, budget, respect_printed, cache=None) -> tuple[int, ...] | None:
     """The search's fingers of ``group`` played on its own by ``model``, or None if it cannot."""
     evaluator = PassageEvaluator(group, hand, model, params, cache=cache)
     problem = FingeringProblem(group, hand, model, params, 1.0, respect_printed, evaluator)
-    if not all(problem._actions):
+    if problem.unplayable_groups():
         return None
     try:
         nodes = best_first(problem, k=1, budget=budget)

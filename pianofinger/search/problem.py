@@ -120,6 +120,10 @@ class FingeringProblem:
         """Index of the deepest onset group at which some extension failed."""
         return max(self._reasons) if self._reasons else None
 
+    def unplayable_groups(self) -> list[int]:
+        """Indices of the onset groups no fingering in pitch order lets the hand span."""
+        return [k for k, options in enumerate(self._actions) if not options]
+
     def read_path(self, node) -> tuple[dict, dict]:
         """Fingers by touch index and each touch's share of the cost, from a goal node."""
         chain = []
