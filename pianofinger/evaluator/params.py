@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from pianofinger.errors import ParameterError, located
-from pianofinger.evaluator.succession import CHORD_CLASSES, SKIP_CLASSES, SUCCESSION_CLASSES, with_key_colours
+from pianofinger.evaluator.succession import CLASSES, spelled_out
 
 
 def _five(*values: float) -> tuple[float, ...]:
@@ -107,9 +107,7 @@ class ModelParams:
 #: The tables of learned prices by class name (each replaces the base's table whole when read),
 #: with the classes each may name and what they are called in errors.
 PRICE_TABLES = {
-    "succession_prices": (SUCCESSION_CLASSES, "succession classes"),
-    "chord_prices": (CHORD_CLASSES, "chord classes"),
-    "skip_prices": (SKIP_CLASSES, "skip classes"),
+    table: (classes, f"{table.removesuffix('_prices')} classes") for table, classes in CLASSES.items()
 }
 #: The hand-set parameters: the field defaults above and the weights of the cost-term table.
 HAND_SET_PARAMS = ModelParams()
@@ -126,7 +124,9 @@ def load_params(path, base: ModelParams | None = None) -> ModelParams:
     ``[chord_prices]`` and of fingers two single notes apart in ``[skip_prices]``.  What
     the file leaves out keeps its value in ``base`` (default: the shipped
     :data:`DEFAULT_PARAMS`; weights are merged name by name, while a price table replaces
-    the base's prices whole).  Unknown keys are an error.
+    the base's prices whole).  A price may name a class without its last words (the key
+    colours of a succession, the hand of a chord or skip, as older files did); it then
+    stands for every class that name begins.  Unknown keys are an error.
 
     Raises
     ------
@@ -153,8 +153,8 @@ def load_params(path, base: ModelParams | None = None) -> ModelParams:
         given = data.pop(table, {})
         if not isinstance(given, dict):
             raise ParameterError(located(path, f"{table}: expected a [{table}] table"))
-        if table == "succession_prices":
-            given = with_key_colours(given)  # a file written before the classes had colours
+        if table in PRICE_TABLES:
+            given = spelled_out(table, given)  # a file written before the classes had colours or hands
         bad = sorted(set(given) - set(known))
         if bad:
             listed = ", ".join(bad[:5]) + (f" and {len(bad) - 5} more" if len(bad) > 5 else "")

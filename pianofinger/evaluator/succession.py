@@ -28,6 +28,12 @@ interval between those two notes in semitones, away from the thumb's side.  A
 succession sees one step; the skip sees where the hand is over three notes
 (1-2-3 against 1-2-1 up a third, where the middle step alone does not decide).
 These prices are counted too, and are 0 in Kim's model.
+
+The chord and skip classes are kept per hand (the last word of their names):
+the left hand's habits are not the right's mirrored (a bass octave, an
+accompaniment figure under a melody), and counting them apart matched the
+held-out pianists better (docs/learning.md).  The succession classes are
+shared: fitted per hand they did no better.
 """
 
 from __future__ import annotations
@@ -71,37 +77,33 @@ def succession_class(finger_from: int, pitch_from: int, finger_to: int, pitch_to
     return (pair * len(INTERVAL_BUCKETS) + interval_bucket(semitones)) * len(KEY_COLOURS) + colours
 
 
-def with_key_colours(prices: dict[str, float]) -> dict[str, float]:
-    """Succession prices by class name, a name without key colours (as written before the
-    classes had them, e.g. "24 +3..+4") standing for its four colour classes; a colour class
-    named too keeps its own price."""
-    colourless = {name: price for name, price in prices.items() if f"{name} {KEY_COLOURS[0]}" in _INDEX}
-    spread = {f"{name} {colours}": price for name, price in colourless.items() for colours in KEY_COLOURS}
-    return {**spread, **{name: price for name, price in prices.items() if name not in colourless}}
-
-
 def class_index(name: str) -> int:
     """Index of a succession class given by name; KeyError if there is none."""
     return _INDEX[name]
 
 
+#: The hands of the chord and skip classes, the last word of their names (right, then left).
+HANDS = ("right", "left")
+
 #: Widest interval (semitones) between neighbouring chord notes with a class of its own; wider
 #: ones share the class of this one and up (named "13+").
 CHORD_WIDEST = 13
-#: Every class of neighbouring fingers in a chord, named "<finger><finger> chord <semitones>", thumb's
-#: side first, e.g. "15 chord 12" (an octave with thumb and little finger).
+#: Every class of neighbouring fingers in a chord, named "<finger><finger> chord <semitones> <hand>",
+#: thumb's side first, e.g. "15 chord 12 left" (an octave with thumb and little finger).
 CHORD_CLASSES = tuple(
-    f"{a}{b} chord {iv}{'+' if iv == CHORD_WIDEST else ''}"
-    for a in range(1, 6) for b in range(a + 1, 6) for iv in range(1, CHORD_WIDEST + 1)
+    f"{a}{b} chord {iv}{'+' if iv == CHORD_WIDEST else ''} {hand}"
+    for a in range(1, 6) for b in range(a + 1, 6) for iv in range(1, CHORD_WIDEST + 1) for hand in HANDS
 )
 _CHORD_PAIR = {(a, b): i for i, (a, b) in enumerate((a, b) for a in range(1, 6) for b in range(a + 1, 6))}
 
 
-def chord_class(finger_low: int, finger_high: int, semitones: int) -> int:
+def chord_class(finger_low: int, finger_high: int, semitones: int, mirrored: bool) -> int:
     """Index in :data:`CHORD_CLASSES` of two neighbouring chord notes ``semitones`` apart,
-    ``finger_low`` on the one nearer the thumb; a unison counts as 1 semitone.  KeyError if
-    the fingers are not in hand order (``finger_low < finger_high``)."""
-    return _CHORD_PAIR[finger_low, finger_high] * CHORD_WIDEST + min(max(semitones, 1), CHORD_WIDEST) - 1
+    ``finger_low`` on the one nearer the thumb, in the left hand if ``mirrored``; a unison
+    counts as 1 semitone.  KeyError if the fingers are not in hand order
+    (``finger_low < finger_high``)."""
+    interval = _CHORD_PAIR[finger_low, finger_high] * CHORD_WIDEST + min(max(semitones, 1), CHORD_WIDEST) - 1
+    return interval * len(HANDS) + int(mirrored)
 
 
 def chord_classes(fingers, pitches, mirrored: bool) -> tuple[int, ...]:
@@ -112,7 +114,8 @@ def chord_classes(fingers, pitches, mirrored: bool) -> tuple[int, ...]:
     pairs = list(zip(fingers, pitches))
     if mirrored:
         pairs.reverse()
-    return tuple(chord_class(fa, fb, abs(pb - pa)) for (fa, pa), (fb, pb) in zip(pairs, pairs[1:]) if fa < fb)
+    return tuple(chord_class(fa, fb, abs(pb - pa), mirrored) for (fa, pa), (fb, pb) in zip(pairs, pairs[1:])
+                 if fa < fb)
 
 
 #: Widest interval (semitones) between notes two apart with a class of its own; wider ones
@@ -129,11 +132,11 @@ def _skip_interval_name(semitones: int) -> str:
 
 
 #: Every class of fingers on two single notes with one single note between, named
-#: "<finger><finger> skip <semitones>", earlier note first, the interval signed away from
-#: the thumb, e.g. "13 skip +4" (thumb, then the middle finger a major third up).
+#: "<finger><finger> skip <semitones> <hand>", earlier note first, the interval signed away
+#: from the thumb, e.g. "13 skip +4 right" (thumb, then the middle finger a major third up).
 SKIP_CLASSES = tuple(
-    f"{a}{b} skip {_skip_interval_name(iv)}"
-    for a in range(1, 6) for b in range(1, 6) for iv in range(-SKIP_WIDEST, SKIP_WIDEST + 1)
+    f"{a}{b} skip {_skip_interval_name(iv)} {hand}"
+    for a in range(1, 6) for b in range(1, 6) for iv in range(-SKIP_WIDEST, SKIP_WIDEST + 1) for hand in HANDS
 )
 
 
@@ -142,4 +145,41 @@ def skip_class(finger_from: int, pitch_from: int, finger_to: int, pitch_to: int,
     two single notes later, another on ``pitch_to``; ``mirrored`` for the left hand."""
     semitones = (pitch_from - pitch_to) if mirrored else (pitch_to - pitch_from)
     clamped = min(max(semitones, -SKIP_WIDEST), SKIP_WIDEST)
-    return ((finger_from - 1) * 5 + (finger_to - 1)) * _SKIP_SPAN + clamped + SKIP_WIDEST
+    interval = ((finger_from - 1) * 5 + (finger_to - 1)) * _SKIP_SPAN + clamped + SKIP_WIDEST
+    return interval * len(HANDS) + int(mirrored)
+
+
+#: How many words of a class name make its core, which a parameters file must name: the fingers
+#: and the interval (and "chord" or "skip").  Older files left out the words after it (the key
+#: colours of a succession, the hand of a chord or skip); such a name stands for every class it
+#: begins (:func:`spelled_out`).
+CORE_WORDS = {"succession_prices": 2, "chord_prices": 3, "skip_prices": 3}
+CLASSES = {"succession_prices": SUCCESSION_CLASSES, "chord_prices": CHORD_CLASSES, "skip_prices": SKIP_CLASSES}
+
+
+def _short_names(classes, core: int) -> dict[str, tuple[str, ...]]:
+    """Every name that is a class name less some of its words after the first ``core``, with
+    the classes it begins."""
+    begun: dict[str, list[str]] = {}
+    for name in classes:
+        words = name.split(" ")
+        for cut in range(core, len(words)):
+            begun.setdefault(" ".join(words[:cut]), []).append(name)
+    return {short: tuple(names) for short, names in begun.items()}
+
+
+_SHORT_NAMES = {table: _short_names(CLASSES[table], core) for table, core in CORE_WORDS.items()}
+
+
+def spelled_out(table: str, prices: dict[str, float]) -> dict[str, float]:
+    """A price table (a key of :data:`CLASSES`) by full class name: a name that leaves out the
+    words after its class's core (as files written before the key colours or the hands did,
+    e.g. "24 +3..+4" or "15 chord 12") stands for every class it begins; a class named more
+    fully keeps its own price.  Names that begin no class are kept as they are (for the caller
+    to report)."""
+    short = _SHORT_NAMES[table]
+    out: dict[str, float] = {}
+    for name in sorted(prices, key=lambda n: n.count(" ")):  # the fuller names win
+        for full in short.get(name, (name,)):
+            out[full] = prices[name]
+    return out

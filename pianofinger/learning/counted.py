@@ -33,6 +33,7 @@ from pianofinger.errors import PianofingerError
 from pianofinger.evaluator.succession import (
     CHORD_CLASSES,
     CHORD_WIDEST,
+    HANDS,
     SKIP_CLASSES,
     SKIP_WIDEST,
     chord_classes,
@@ -94,17 +95,18 @@ def class_counts(files) -> ClassCounts:
 def chord_prices(counts: np.ndarray, scale: float = CHORD_PRICE_SCALE) -> dict[str, float]:
     """Chord prices by class name from counts of :data:`CHORD_CLASSES` (see the module
     docstring); classes priced 0 are left out."""
-    return _prices(counts, CHORD_CLASSES, CHORD_WIDEST, scale)
+    return _prices(counts, CHORD_CLASSES, CHORD_WIDEST * len(HANDS), scale)
 
 
 def skip_prices(counts: np.ndarray, scale: float = SKIP_PRICE_SCALE) -> dict[str, float]:
     """Skip prices by class name from counts of :data:`SKIP_CLASSES` (see the module
     docstring); classes priced 0 are left out."""
-    return _prices(counts, SKIP_CLASSES, 2 * SKIP_WIDEST + 1, scale)
+    return _prices(counts, SKIP_CLASSES, (2 * SKIP_WIDEST + 1) * len(HANDS), scale)
 
 
 def _prices(counts, names, contexts: int, scale: float) -> dict[str, float]:
-    """Prices of classes numbered finger pair by finger pair, ``contexts`` to a pair."""
+    """Prices of classes numbered finger pair by finger pair, ``contexts`` to a pair (an interval
+    in one hand: the hands are counted apart)."""
     table = (np.asarray(counts, dtype=float) + SMOOTHING).reshape(-1, contexts)  # finger pair x context
     prices = -np.log(table / table.sum(axis=0, keepdims=True))
     prices -= prices.min(axis=0, keepdims=True)

@@ -89,5 +89,5 @@ def test_fit_counts_chord_and_skip_prices_unless_told_not_to(runner, fixtures, t
         assert result.exit_code == 0, result.output + result.stderr
         learned = load_params(out)
         assert bool(learned.chord_prices) is priced and bool(learned.skip_prices) is priced
-        if priced:  # 14 played an octave once, 15 twice: 14 costs more than 15, which is free
-            assert learned.chord_prices["14 chord 12"] > learned.chord_prices.get("15 chord 12", 0.0) == 0.0
+        if priced:  # the left hand played 14 on an octave once, 15 twice: 14 costs more than 15, which is free
+            assert learned.chord_prices["14 chord 12 left"] > learned.chord_prices.get("15 chord 12 left", 0.0) == 0.0

@@ -118,8 +118,9 @@ def test_unknown_parameter_names_the_file(tmp_path):
 
 PRICES = {
     "succession_prices": ({"24 +3..+4 ww": 0.125, "11 0 bb": 0.0, "31 +1..+2 wb": 2.5}, "12 +1..+2 ww"),
-    "chord_prices": ({"15 chord 12": 0.125, "14 chord 12": 0.0, "23 chord 13+": 2.5}, "13 chord 4"),
-    "skip_prices": ({"13 skip +4": 0.125, "11 skip 0": 0.0, "51 skip -12-": 2.5}, "12 skip +4"),
+    "chord_prices": ({"15 chord 12 left": 0.125, "14 chord 12 right": 0.0, "23 chord 13+ right": 2.5},
+                     "13 chord 4 left"),
+    "skip_prices": ({"13 skip +4 right": 0.125, "11 skip 0 left": 0.0, "51 skip -12- right": 2.5}, "12 skip +4 left"),
 }
 
 
@@ -142,8 +143,10 @@ def test_price_tables_round_trip_and_a_written_table_stands_whole(tmp_path, tabl
     ("succession_prices", '"24 +9 ww" = 1.0', "24 +9 ww"),
     ("succession_prices", '"24 +3..+4 wc" = 1.0', "24 +3..+4 wc"),
     ("succession_prices", '"24 +3..+4 wb" = -0.5', "24 +3..+4 wb"),
-    ("chord_prices", '"51 chord 12" = 1.0', "51 chord 12"), ("chord_prices", '"15 chord 12" = -0.5', "15 chord 12"),
+    ("chord_prices", '"51 chord 12" = 1.0', "51 chord 12"), ("chord_prices", '"15 chord 12 left" = -0.5', "15 chord 12"),
+    ("chord_prices", '"15 chord 12 middle" = 1.0', "15 chord 12 middle"),
     ("skip_prices", '"13 skip +13" = 1.0', "13 skip +13"), ("skip_prices", '"13 skip +4" = -0.5', "13 skip +4"),
+    ("skip_prices", '"13 skip" = 1.0', "13 skip"),
 ])
 def test_bad_prices_name_the_file(tmp_path, table, line, wrong):
     path = write(tmp_path, f"[{table}]\n{line}\n", "prices.toml")
@@ -157,6 +160,14 @@ def test_a_succession_price_written_without_key_colours_stands_for_all_four(tmp_
     path = write(tmp_path, '[succession_prices]\n"24 +3..+4" = 0.5\n"24 +3..+4 bb" = 0.25\n', "old.toml")
     assert load_params(path).succession_prices == {
         "24 +3..+4 ww": 0.5, "24 +3..+4 wb": 0.5, "24 +3..+4 bw": 0.5, "24 +3..+4 bb": 0.25}
+
+
+@pytest.mark.parametrize("table, short, full", [("chord_prices", "15 chord 12", "15 chord 12 {}"),
+                                                ("skip_prices", "13 skip +4", "13 skip +4 {}")])
+def test_a_chord_or_skip_price_written_without_its_hand_stands_for_both(tmp_path, table, short, full):
+    # as files written before these classes were kept per hand; a class named with its hand keeps its own price
+    path = write(tmp_path, f'[{table}]\n"{short}" = 0.5\n"{full.format("left")}" = 0.25\n', "old.toml")
+    assert getattr(load_params(path), table) == {full.format("right"): 0.5, full.format("left"): 0.25}
 
 
 def test_many_unknown_names_are_listed_in_one_short_line(tmp_path):

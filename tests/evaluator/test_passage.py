@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -283,20 +284,39 @@ SYMMETRIC_PASSAGES = [
 ]
 
 
-def symmetric_costs(right, fs):
+def symmetric_costs(right, fs, params=None):
     """Costs of a right-hand passage and of its left-hand mirror about D4, each an octave down, as is and up."""
     costs = []
     for octave in (-12, 0, 12):
-        costs.append(evaluate_fingering(line([p + octave for p in right]), fingers(fs)))
-        costs.append(evaluate_fingering(line([124 - p - octave for p in right], Hand.LEFT), fingers(fs)))
+        costs.append(evaluate_fingering(line([p + octave for p in right]), fingers(fs), params=params))
+        costs.append(evaluate_fingering(line([124 - p - octave for p in right], Hand.LEFT), fingers(fs),
+                                        params=params))
     return costs
+
+
+def priced_alike_in_both_hands(params):
+    """``params`` with the right hand's chord and skip prices given to the left hand too."""
+    def alike(prices):
+        right = {name.removesuffix(" right"): price for name, price in prices.items() if name.endswith(" right")}
+        return {f"{name} {hand}": price for name, price in right.items() for hand in ("right", "left")}
+
+    return dataclasses.replace(params, chord_prices=alike(params.chord_prices), skip_prices=alike(params.skip_prices))
 
 
 def test_cost_is_invariant_under_octave_transposition_and_mirroring():
     # an exact symmetry of the keyboard and of G, kept exactly: every configuration's pose
-    # is solved with its first target at x = 0 and moved to its place (passage.py)
+    # is solved with its first target at x = 0 and moved to its place (passage.py); the hands
+    # mirror each other exactly where their counted prices are the same
+    alike = priced_alike_in_both_hands(DEFAULT_PARAMS)
     for right, fs in SYMMETRIC_PASSAGES:
-        evaluations = symmetric_costs(right, fs)
+        evaluations = symmetric_costs(right, fs, alike)
         assert all(e.feasible for e in evaluations)
         costs = [e.cost for e in evaluations]
         assert max(costs) == pytest.approx(min(costs), rel=1e-9), (right, fs, costs)
+
+
+def test_with_the_shipped_prices_each_hand_is_invariant_under_octave_transposition():
+    for right, fs in SYMMETRIC_PASSAGES:
+        costs = [e.cost for e in symmetric_costs(right, fs)]
+        for hand_costs in (costs[0::2], costs[1::2]):
+            assert max(hand_costs) == pytest.approx(min(hand_costs), rel=1e-9), (right, fs, costs)

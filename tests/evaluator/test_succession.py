@@ -93,21 +93,24 @@ def test_a_succession_adds_its_price_times_the_cost_weight_to_the_step(hand):
     assert np.allclose(steps[1].raw[others], plain[1].raw[others])
 
 
-def test_chord_classes_are_named_uniquely_by_finger_pair_in_hand_order_and_interval():
-    assert len(CHORD_CLASSES) == len(set(CHORD_CLASSES)) == 10 * CHORD_WIDEST
-    assert CHORD_CLASSES[chord_class(1, 5, 12)] == "15 chord 12"
-    assert CHORD_CLASSES[chord_class(2, 4, 30)] == CHORD_CLASSES[chord_class(2, 4, CHORD_WIDEST)] == "24 chord 13+"
-    assert CHORD_CLASSES[chord_class(3, 4, 0)] == "34 chord 1"
+def test_chord_classes_are_named_uniquely_by_finger_pair_in_hand_order_interval_and_hand():
+    assert len(CHORD_CLASSES) == len(set(CHORD_CLASSES)) == 10 * CHORD_WIDEST * 2
+    assert CHORD_CLASSES[chord_class(1, 5, 12, mirrored=False)] == "15 chord 12 right"
+    assert CHORD_CLASSES[chord_class(1, 5, 12, mirrored=True)] == "15 chord 12 left"
+    assert CHORD_CLASSES[chord_class(2, 4, 30, False)] == CHORD_CLASSES[chord_class(2, 4, CHORD_WIDEST, False)] \
+        == "24 chord 13+ right"
+    assert CHORD_CLASSES[chord_class(3, 4, 0, True)] == "34 chord 1 left"
 
 
 @given(st.lists(st.integers(0, 11), min_size=1, max_size=4), st.integers(30, 60))
-def test_a_left_hand_chord_has_the_classes_of_the_mirrored_right_hand_chord(steps, low):
+def test_a_left_hand_chord_has_the_left_hand_classes_of_the_mirrored_right_hand_chord(steps, low):
     pitches = [low + sum(steps[:i]) for i in range(len(steps) + 1)]  # up to five notes
     fingers = list(range(1, len(pitches) + 1))
     mirrored = [2 * low - p for p in reversed(pitches)]  # the same chord reflected about the lowest note
-    right = chord_classes(fingers, pitches, mirrored=False)
+    right = [CHORD_CLASSES[i] for i in chord_classes(fingers, pitches, mirrored=False)]
+    left = [CHORD_CLASSES[i] for i in chord_classes(list(reversed(fingers)), mirrored, mirrored=True)]
     assert len(right) == len(pitches) - 1
-    assert chord_classes(list(reversed(fingers)), mirrored, mirrored=True) == right
+    assert left == [name.replace(" right", " left") for name in right]
 
 
 def test_crossed_chord_fingers_have_no_class():
@@ -122,7 +125,9 @@ def test_a_chord_adds_the_prices_of_its_neighbouring_fingers_times_the_cost_weig
     touches = _touches(pitches, hand)
     plain = _play(touches, fingering, HAND_SET_PARAMS, hand)
     first = ("13 chord 4", "35 chord 3") if hand is Hand.RIGHT else ("13 chord 3", "35 chord 4")
-    prices = {first[0]: 0.25, first[1]: 0.5, "15 chord 12": 1.0, "14 chord 12": 8.0}
+    other = Hand.LEFT if hand is Hand.RIGHT else Hand.RIGHT
+    prices = {f"{first[0]} {hand.value}": 0.25, f"{first[1]} {hand.value}": 0.5, f"15 chord 12 {hand.value}": 1.0,
+              f"14 chord 12 {hand.value}": 8.0, f"15 chord 12 {other.value}": 16.0}  # the other hand's: not paid
     priced = dataclasses.replace(HAND_SET_PARAMS, chord_prices=prices, cost_weights={"chord_shape": 2.0})
     steps = _play(touches, fingering, priced, hand)
     assert steps[0].cost == pytest.approx(plain[0].cost + 2.0 * 0.75, rel=1e-12)  # the first group pays too
@@ -132,19 +137,20 @@ def test_a_chord_adds_the_prices_of_its_neighbouring_fingers_times_the_cost_weig
     assert [s.raw[index] for s in steps] == pytest.approx([0.75, 0.0, 1.0])
 
 
-def test_skip_classes_are_named_uniquely_by_finger_pair_and_signed_interval():
-    assert len(SKIP_CLASSES) == len(set(SKIP_CLASSES)) == 25 * (2 * SKIP_WIDEST + 1)
-    assert SKIP_CLASSES[skip_class(1, 60, 3, 64, mirrored=False)] == "13 skip +4"
-    assert SKIP_CLASSES[skip_class(2, 60, 1, 60, mirrored=False)] == "21 skip 0"
+def test_skip_classes_are_named_uniquely_by_finger_pair_signed_interval_and_hand():
+    assert len(SKIP_CLASSES) == len(set(SKIP_CLASSES)) == 25 * (2 * SKIP_WIDEST + 1) * 2
+    assert SKIP_CLASSES[skip_class(1, 60, 3, 64, mirrored=False)] == "13 skip +4 right"
+    assert SKIP_CLASSES[skip_class(1, 64, 3, 60, mirrored=True)] == "13 skip +4 left"
+    assert SKIP_CLASSES[skip_class(2, 60, 1, 60, mirrored=False)] == "21 skip 0 right"
     assert SKIP_CLASSES[skip_class(5, 80, 1, 60, mirrored=False)] == SKIP_CLASSES[skip_class(5, 72, 1, 60, False)]
-    assert SKIP_CLASSES[skip_class(5, 72, 1, 60, mirrored=False)] == "51 skip -12-"
-    assert SKIP_CLASSES[skip_class(1, 60, 5, 90, mirrored=False)] == "15 skip +12+"
+    assert SKIP_CLASSES[skip_class(5, 72, 1, 60, mirrored=False)] == "51 skip -12- right"
+    assert SKIP_CLASSES[skip_class(1, 60, 5, 90, mirrored=False)] == "15 skip +12+ right"
 
 
 @given(st.integers(1, 5), st.integers(1, 5), st.integers(30, 90), st.integers(-20, 20))
-def test_a_left_hand_skip_has_the_class_of_the_mirrored_right_hand_skip(a, b, pitch, semitones):
-    assert skip_class(a, pitch, b, pitch - semitones, mirrored=True) == skip_class(a, pitch, b, pitch + semitones,
-                                                                                  mirrored=False)
+def test_a_left_hand_skip_has_the_left_hand_class_of_the_mirrored_right_hand_skip(a, b, pitch, semitones):
+    right = SKIP_CLASSES[skip_class(a, pitch, b, pitch + semitones, mirrored=False)]
+    assert SKIP_CLASSES[skip_class(a, pitch, b, pitch - semitones, mirrored=True)] == right.replace(" right", " left")
 
 
 @pytest.mark.parametrize("hand", list(Hand))
@@ -157,7 +163,7 @@ def test_a_skip_adds_its_price_times_the_cost_weight_to_the_third_single_note_on
         fingering = [tuple(reversed(f)) for f in fingering]
     touches = _touches(pitches, hand)
     plain = _play(touches, fingering, HAND_SET_PARAMS, hand)
-    prices = {"12 skip +2": 0.25, "34 skip +1": 0.5, "23 skip +2": 8.0}
+    prices = {f"12 skip +2 {hand.value}": 0.25, f"34 skip +1 {hand.value}": 0.5, f"23 skip +2 {hand.value}": 8.0}
     priced = dataclasses.replace(HAND_SET_PARAMS, skip_prices=prices, cost_weights={"skip_succession": 2.0})
     steps = _play(touches, fingering, priced, hand)
     index = COST_TERMS["skip_succession"].index
@@ -168,6 +174,6 @@ def test_a_skip_adds_its_price_times_the_cost_weight_to_the_third_single_note_on
 def test_a_skip_over_a_repeated_finger_is_priced_from_that_finger():
     # 2 on D, 2 again on C, then E: the finger two back is the one that played the middle note too
     touches = _touches([[62], [60], [64]])
-    priced = dataclasses.replace(HAND_SET_PARAMS, skip_prices={"23 skip +2": 0.25})
+    priced = dataclasses.replace(HAND_SET_PARAMS, skip_prices={"23 skip +2 right": 0.25})
     steps = _play(touches, [(2,), (2,), (3,)], priced)
     assert steps[2].raw[COST_TERMS["skip_succession"].index] == pytest.approx(0.25)

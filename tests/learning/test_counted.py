@@ -34,22 +34,24 @@ def chords(fixtures):
 
 def test_counts_take_neighbouring_fingers_thumb_side_first(chords):
     counts = class_counts([chords]).chords
-    expected = {"13 chord 4": 2, "35 chord 3": 2, "13 chord 3": 1, "35 chord 4": 1, "12 chord 3": 1,
-                "25 chord 5": 1, "15 chord 12": 2, "14 chord 12": 1}
+    expected = {"13 chord 4 right": 2, "35 chord 3 right": 2, "13 chord 3 right": 1, "35 chord 4 right": 1,
+                "12 chord 3 right": 1, "25 chord 5 right": 1, "15 chord 12 left": 2, "14 chord 12 left": 1}
     assert {CHORD_CLASSES[i]: int(c) for i, c in enumerate(counts) if c} == expected  # G3 unfingered, D5 twice: none
 
 
-def test_the_commonest_pair_at_an_interval_is_free_and_rarer_ones_cost_more():
+def test_the_commonest_pair_at_an_interval_in_a_hand_is_free_and_rarer_ones_cost_more():
     counts = np.zeros(len(CHORD_CLASSES))
-    counts[chord_class(1, 5, 12)] = 30
-    counts[chord_class(1, 4, 12)] = 10
+    counts[chord_class(1, 5, 12, mirrored=False)] = 30
+    counts[chord_class(1, 4, 12, mirrored=False)] = 10
+    counts[chord_class(1, 4, 12, mirrored=True)] = 5  # the left hand counts its own octaves
     prices = chord_prices(counts)
-    assert "15 chord 12" not in prices  # free
-    assert prices["14 chord 12"] == pytest.approx(CHORD_PRICE_SCALE * np.log((30 + SMOOTHING) / (10 + SMOOTHING)))
-    assert prices["14 chord 12"] < prices["25 chord 12"] == prices["12 chord 12"]  # never seen: dearest
+    assert "15 chord 12 right" not in prices and "14 chord 12 left" not in prices  # free
+    assert prices["14 chord 12 right"] == pytest.approx(CHORD_PRICE_SCALE * np.log((30 + SMOOTHING) / (10 + SMOOTHING)))
+    assert prices["15 chord 12 left"] == pytest.approx(CHORD_PRICE_SCALE * np.log((5 + SMOOTHING) / SMOOTHING))
+    assert prices["14 chord 12 right"] < prices["25 chord 12 right"] == prices["12 chord 12 right"]  # never seen
     assert min(prices.values()) > 0
-    assert chord_prices(counts, scale=2.0)["14 chord 12"] == pytest.approx(2.0 / CHORD_PRICE_SCALE
-                                                                            * prices["14 chord 12"])
+    assert chord_prices(counts, scale=2.0)["14 chord 12 right"] == pytest.approx(2.0 / CHORD_PRICE_SCALE
+                                                                                  * prices["14 chord 12 right"])
 
 
 @pytest.fixture
@@ -61,9 +63,10 @@ def melody(fixtures):
 
 def test_skips_count_single_notes_two_apart_around_any_single_note(melody):
     counts = class_counts([melody]).skips
-    # left hand mirrored: E3-C3 with 1-3 is "13 skip +4" as C4-E4 is in the right;
+    # left hand mirrored: E3-C3 with 1-3 is "13 skip +4 left" as C4-E4 is "13 skip +4 right";
     # B2-A2 with 1-2 counts (the unfingered G2 between them), G2-B2 does not
-    expected = {"13 skip +4": 2, "21 skip +3": 2, "55 skip +4": 1, "12 skip +2": 1}
+    expected = {"13 skip +4 right": 1, "13 skip +4 left": 1, "21 skip +3 right": 1, "21 skip +3 left": 1,
+                "55 skip +4 right": 1, "12 skip +2 left": 1}
     assert {SKIP_CLASSES[i]: int(c) for i, c in enumerate(counts) if c} == expected
 
 
@@ -73,10 +76,12 @@ def test_skip_prices_are_counted_per_interval_like_chord_prices():
     counts[skip_class(2, 60, 4, 64, mirrored=False)] = 10
     counts[skip_class(1, 60, 1, 62, mirrored=False)] = 5  # another interval: its own context
     prices = skip_prices(counts)
-    assert "13 skip +4" not in prices and "11 skip +2" not in prices  # the commonest at each interval is free
-    assert prices["24 skip +4"] == pytest.approx(SKIP_PRICE_SCALE * np.log((40 + SMOOTHING) / (10 + SMOOTHING)))
-    assert prices["24 skip +4"] < prices["11 skip +4"] == prices["55 skip +4"]
-    assert prices["12 skip +2"] == pytest.approx(SKIP_PRICE_SCALE * np.log((5 + SMOOTHING) / SMOOTHING))
+    # the commonest at each interval is free; the left hand, which played none, pays nothing
+    assert "13 skip +4 right" not in prices and "11 skip +2 right" not in prices
+    assert not [name for name in prices if name.endswith(" left")]
+    assert prices["24 skip +4 right"] == pytest.approx(SKIP_PRICE_SCALE * np.log((40 + SMOOTHING) / (10 + SMOOTHING)))
+    assert prices["24 skip +4 right"] < prices["11 skip +4 right"] == prices["55 skip +4 right"]
+    assert prices["12 skip +2 right"] == pytest.approx(SKIP_PRICE_SCALE * np.log((5 + SMOOTHING) / SMOOTHING))
 
 
 @pytest.mark.parametrize("hand", list(Hand))
@@ -85,7 +90,8 @@ def test_skip_prices_are_counted_per_interval_like_chord_prices():
 def test_step_cost_stays_linear_in_the_learned_parameters_with_counted_prices(fixtures, score, term, hand):
     piece = load_piece(fixtures / score)
     counts = class_counts([fixtures / "fingered_chords.txt", fixtures / "fingered_melody.txt"])
-    counts.skips[skip_class(2, 60, 4, 64, mirrored=False)] += 10  # so that the melody's 13 up a third costs
+    for mirrored in (False, True):  # so that the melody's 13 up a third costs, in either hand
+        counts.skips[skip_class(2, 60, 4, 60 + (-4 if mirrored else 4), mirrored)] += 10
     params = ModelParams(chord_prices=chord_prices(counts.chords), skip_prices=skip_prices(counts.skips),
                          cost_weights={"chord_shape": 2.0, "skip_succession": 3.0})
     touches = piece.touches(hand)
