@@ -36,8 +36,9 @@ from ._common import HandSize, show_progress, user_errors, warnings_to_stderr
 @click.option("--succession-spread", type=click.FloatRange(min=0.001), default=None, metavar="NATS",
               help="Prior width of each succession price (default 0.1).")
 @click.option("--counted/--no-counted", default=True, show_default=True,
-              help="Count a price for each pair of neighbouring chord fingers and for the fingers of two single "
-                   "notes with one between (each by interval) on the training scores; with --no-counted they keep "
+              help="Count a price for each pair of neighbouring chord fingers, for the fingers of two single "
+                   "notes with one between (each by interval) and for each note's finger by its place among the "
+                   "notes around it on the training scores; with --no-counted they keep "
                    "their starting prices (hand-set: none).")
 @click.option("--jobs", "-j", type=click.IntRange(min=1), default=None, help="Worker processes (default: all cores).")
 @click.option("--quiet", "-q", is_flag=True, help="Print neither warnings nor progress.")

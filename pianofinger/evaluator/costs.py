@@ -72,10 +72,13 @@ COST_TERMS: dict[str, CostTerm] = {
     "skip_succession": CostTerm(
         14, 1.0, "1", "counted price of the fingers on two single notes with one between (ours; 0 in Kim's)"
     ),
+    "range_position": CostTerm(
+        15, 1.0, "1", "counted price of each note's finger by its place among the notes around it (ours; 0 in Kim's)"
+    ),
 }
 
 #: Terms the pose kernel computes (the rest come from the touch plans, the path of the wrist, the
-#: finger successions and the chord fingerings).
+#: finger successions, the chord fingerings and the notes' places in their ranges).
 N_POSE_TERMS = 10
 
 TERM_NAMES = tuple(COST_TERMS)

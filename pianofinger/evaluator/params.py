@@ -8,6 +8,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from pianofinger.errors import ParameterError, located
+from pianofinger.evaluator.range_position import RANGE_CLASSES
 from pianofinger.evaluator.succession import CLASSES, spelled_out
 
 
@@ -92,6 +93,10 @@ class ModelParams:
     #: (:data:`pianofinger.evaluator.succession.SKIP_CLASSES`); missing classes cost 0, as
     #: in Kim's model.  Counted by ``pianofinger fit``; never negative.
     skip_prices: dict[str, float] = field(default_factory=dict)
+    #: Price of each note's finger by where the note lies among the notes around it, by class
+    #: name (:data:`pianofinger.evaluator.range_position.RANGE_CLASSES`); missing classes cost
+    #: 0, as in Kim's model.  Counted by ``pianofinger fit``; never negative.
+    range_prices: dict[str, float] = field(default_factory=dict)
 
     def weight(self, name: str) -> float:
         """Pose weight of cost term ``name`` (the table's default unless overridden)."""
@@ -107,7 +112,8 @@ class ModelParams:
 #: The tables of learned prices by class name (each replaces the base's table whole when read),
 #: with the classes each may name and what they are called in errors.
 PRICE_TABLES = {
-    table: (classes, f"{table.removesuffix('_prices')} classes") for table, classes in CLASSES.items()
+    table: (classes, f"{table.removesuffix('_prices')} classes")
+    for table, classes in {**CLASSES, "range_prices": RANGE_CLASSES}.items()
 }
 #: The hand-set parameters: the field defaults above and the weights of the cost-term table.
 HAND_SET_PARAMS = ModelParams()
@@ -121,7 +127,8 @@ def load_params(path, base: ModelParams | None = None) -> ModelParams:
 
     Pose weights go in a ``[weights]`` table, cost weights in ``[cost_weights]``, the
     prices of finger successions in ``[succession_prices]``, of chord fingerings in
-    ``[chord_prices]`` and of fingers two single notes apart in ``[skip_prices]``.  What
+    ``[chord_prices]``, of fingers two single notes apart in ``[skip_prices]`` and of
+    each note's finger by its place among the notes around it in ``[range_prices]``.  What
     the file leaves out keeps its value in ``base`` (default: the shipped
     :data:`DEFAULT_PARAMS`; weights are merged name by name, while a price table replaces
     the base's prices whole).  A price may name a class without its last words (the key
@@ -153,7 +160,7 @@ def load_params(path, base: ModelParams | None = None) -> ModelParams:
         given = data.pop(table, {})
         if not isinstance(given, dict):
             raise ParameterError(located(path, f"{table}: expected a [{table}] table"))
-        if table in PRICE_TABLES:
+        if table in CLASSES:
             given = spelled_out(table, given)  # a file written before the classes had colours or hands
         bad = sorted(set(given) - set(known))
         if bad:

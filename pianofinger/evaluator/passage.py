@@ -33,6 +33,7 @@ from pianofinger.evaluator.objective import wrist_displacement
 from pianofinger.evaluator.params import ModelParams
 from pianofinger.evaluator.pose import PoseSolution, PoseSolver
 from pianofinger.evaluator.pose_cache import PoseCache, shared_pose_cache
+from pianofinger.evaluator.range_position import RANGE_CLASSES, range_class, range_contexts
 from pianofinger.evaluator.spans import flat_pair_spans, overspread_pair
 from pianofinger.evaluator.states import IDLE, PUSH, SOUND, TOUCH_STATES, InfeasibleTouch, TouchPlan, plan_touch
 from pianofinger.evaluator.succession import (
@@ -202,6 +203,9 @@ class PassageEvaluator:
         self.succession_prices = np.array([params.succession_prices.get(name, 0.0) for name in SUCCESSION_CLASSES])
         self.chord_prices = np.array([params.chord_prices.get(name, 0.0) for name in CHORD_CLASSES])
         self.skip_prices = np.array([params.skip_prices.get(name, 0.0) for name in SKIP_CLASSES])
+        self.range_prices = np.array([params.range_prices.get(name, 0.0) for name in RANGE_CLASSES])
+        #: each note's place among the notes around it (range_position), per group in pitch order
+        self.range_contexts = range_contexts([[t.pitch for t in group] for group in self.groups], self.mirrored)
         #: whether a step's known part is a lower bound of its cost (no term can lower it)
         self._nonnegative = bool((self.solver.cost_weights >= 0).all())
         self.solves = 0
@@ -262,6 +266,8 @@ class PassageEvaluator:
         extra = np.zeros_like(self.solver.weights)
         extra[COST_TERMS["chord_shape"].index] = self.chord_prices[
             list(chord_classes(fingers, [t.pitch for t in group], self.mirrored))].sum()
+        extra[COST_TERMS["range_position"].index] = self.range_prices[
+            [range_class(finger, context) for finger, context in zip(fingers, self.range_contexts[k])]].sum()
         if k == 0:
             terms = self.solver.cost_weights * extra
             return Step(new_state, float(terms.sum()), terms, plans=tuple(p for p in plans if p), raw=extra,

@@ -30,11 +30,11 @@ from pianofinger.timeline import group_members
 from pianofinger.touches import Hand
 
 #: Terms whose weights are learned.  ``reach`` stays fixed (it keeps the touching
-#: fingertips on their keys, a constraint rather than a preference), ``chord_shape`` and
-#: ``skip_succession`` too (their prices are counted beforehand, :mod:`~pianofinger.learning.counted`);
+#: fingertips on their keys, a constraint rather than a preference), ``chord_shape``,
+#: ``skip_succession`` and ``range_position`` too (their prices are counted, :mod:`~pianofinger.learning.counted`);
 #: ``weak_finger`` is learned per finger, as the penalties of FINGER_FEATURES; ``succession``
 #: is learned per class, as the prices of SUCCESSION_FEATURES.
-FIXED_TERMS = ("reach", "chord_shape", "skip_succession")
+FIXED_TERMS = ("reach", "chord_shape", "skip_succession", "range_position")
 LEARNED_TERMS = tuple(name for name in TERM_NAMES if name not in (*FIXED_TERMS, "weak_finger", "succession"))
 #: Time (s) each finger, thumb first, spends touching a key.
 FINGER_FEATURES = tuple(f"finger_{d}" for d in range(1, 6))

@@ -13,8 +13,8 @@ search with those weights, every run of notes where it disagrees with the
 human becomes one more contrast (the human run against the searched one), and
 the weights are fitted again: the search's own mistakes, which local
 alternatives cannot show; ``search_rounds`` repeats this with the latest
-weights, keeping every round's runs.  The chord and skip prices are counted on
-the training scores and put beside the fitted weights
+weights, keeping every round's runs.  The chord, skip and range prices are
+counted on the training scores and put beside the fitted weights
 (:mod:`~pianofinger.learning.counted`).  A held-out part of the scores (whole
 pieces) measures the fit.  The PIG test pieces 001-030 are never read.
 """
@@ -34,7 +34,7 @@ import numpy as np
 from pianofinger.errors import PianofingerError, ScoreError, located
 from pianofinger.evaluator.params import HAND_SET_PARAMS, ModelParams
 from pianofinger.evaluator.succession import SUCCESSION_CLASSES
-from pianofinger.learning.counted import chord_prices, class_counts, skip_prices
+from pianofinger.learning.counted import chord_prices, class_counts, range_prices, skip_prices
 from pianofinger.learning.contrasts import (
     FEATURE_NAMES,
     LEARNED_TERMS,
@@ -238,9 +238,9 @@ def fit_params(paths, *, hand_size="M", params: ModelParams | None = None, windo
     succession_spread : float
         Prior width (nats) of each succession price around its start.
     counted : bool
-        Count the chord and skip prices on the training scores
+        Count the chord, skip and range prices on the training scores
         (:mod:`~pianofinger.learning.counted`) and put them beside the fitted weights (which
-        are fitted with the starting chord and skip prices, none for the hand-set start); if
+        are fitted with the starting counted prices, none for the hand-set start); if
         false they keep their starting values.
     progress : callable, optional
         ``progress(stage, done, total)`` as the scores are worked through; stage is
@@ -295,7 +295,7 @@ def fit_params(paths, *, hand_size="M", params: ModelParams | None = None, windo
     if counted:
         counts = class_counts(train)
         learned = dataclasses.replace(learned, chord_prices=chord_prices(counts.chords),
-                                      skip_prices=skip_prices(counts.skips))
+                                      skip_prices=skip_prices(counts.skips), range_prices=range_prices(counts.ranges))
     return FitResult(
         learned, train, held, len(train_set.human),
         0 if held_set is None else len(held_set.human),

@@ -121,6 +121,7 @@ PRICES = {
     "chord_prices": ({"15 chord 12 left": 0.125, "14 chord 12 right": 0.0, "23 chord 13+ right": 2.5},
                      "13 chord 4 left"),
     "skip_prices": ({"13 skip +4 right": 0.125, "11 skip 0 left": 0.0, "51 skip -12- right": 2.5}, "12 skip +4 left"),
+    "range_prices": ({"1 at 1/5 of 8-12 right": 0.125, "5 at 5/5 of 13+ left": 2.5}, "3 at 3/5 of 0-4 right"),
 }
 
 
@@ -148,6 +149,8 @@ def test_price_tables_round_trip_and_a_written_table_stands_whole(tmp_path, tabl
     ("chord_prices", '"15 chord 12 middle" = 1.0', "15 chord 12 middle"),
     ("skip_prices", '"13 skip +13" = 1.0', "13 skip +13"), ("skip_prices", '"13 skip +4" = -0.5', "13 skip +4"),
     ("skip_prices", '"13 skip" = 1.0', "13 skip"),
+    ("range_prices", '"1 at 1/5 of 8-12" = 1.0', "1 at 1/5 of 8-12"),
+    ("range_prices", '"6 at 1/5 of 8-12 right" = 1.0', "6 at 1/5 of 8-12 right"),
 ])
 def test_bad_prices_name_the_file(tmp_path, table, line, wrong):
     path = write(tmp_path, f"[{table}]\n{line}\n", "prices.toml")

@@ -295,12 +295,13 @@ def symmetric_costs(right, fs, params=None):
 
 
 def priced_alike_in_both_hands(params):
-    """``params`` with the right hand's chord and skip prices given to the left hand too."""
+    """``params`` with the right hand's chord, skip and range prices given to the left hand too."""
     def alike(prices):
         right = {name.removesuffix(" right"): price for name, price in prices.items() if name.endswith(" right")}
         return {f"{name} {hand}": price for name, price in right.items() for hand in ("right", "left")}
 
-    return dataclasses.replace(params, chord_prices=alike(params.chord_prices), skip_prices=alike(params.skip_prices))
+    return dataclasses.replace(params, chord_prices=alike(params.chord_prices), skip_prices=alike(params.skip_prices),
+                               range_prices=alike(params.range_prices))
 
 
 def test_cost_is_invariant_under_octave_transposition_and_mirroring():

@@ -9,14 +9,17 @@ from pianofinger import load_piece
 from pianofinger.evaluator.costs import COST_TERMS
 from pianofinger.evaluator.params import ModelParams
 from pianofinger.evaluator.passage import PassageEvaluator
+from pianofinger.evaluator.range_position import RANGE_CLASSES, range_class, range_contexts
 from pianofinger.evaluator.succession import CHORD_CLASSES, SKIP_CLASSES, chord_class, skip_class
 from pianofinger.hand import hand_model
 from pianofinger.learning.counted import (
     CHORD_PRICE_SCALE,
+    RANGE_PRICE_SCALE,
     SKIP_PRICE_SCALE,
     SMOOTHING,
     chord_prices,
     class_counts,
+    range_prices,
     skip_prices,
 )
 from pianofinger.learning.contrasts import step_features
@@ -84,16 +87,40 @@ def test_skip_prices_are_counted_per_interval_like_chord_prices():
     assert prices["12 skip +2 right"] == pytest.approx(SKIP_PRICE_SCALE * np.log((5 + SMOOTHING) / SMOOTHING))
 
 
+def test_ranges_count_every_fingered_note_in_its_hands_context(melody):
+    counts = class_counts([melody]).ranges
+    assert counts.sum() == 14  # 8 of the right hand's 9 notes, 6 of the left hand's 7
+    left = [RANGE_CLASSES[i] for i, c in enumerate(counts) if c and RANGE_CLASSES[i].endswith(" left")]
+    assert sum(counts[RANGE_CLASSES.index(name)] for name in left) == 6
+
+
+def test_range_prices_free_the_commonest_finger_in_each_context():
+    context = range_contexts([[60], [62], [64]], mirrored=False)[0][0]  # the bottom of a narrow figure
+    counts = np.zeros(len(RANGE_CLASSES))
+    counts[range_class(1, context)] = 30
+    counts[range_class(2, context)] = 10
+    prices = range_prices(counts)
+    assert RANGE_CLASSES[range_class(1, context)] not in prices
+    assert prices[RANGE_CLASSES[range_class(2, context)]] == pytest.approx(
+        RANGE_PRICE_SCALE * np.log((30 + SMOOTHING) / (10 + SMOOTHING)))
+    assert len(prices) == 4  # the other three fingers there; contexts never seen cost nothing
+
+
 @pytest.mark.parametrize("hand", list(Hand))
 @pytest.mark.parametrize("score, term", [("fingered_chords.txt", "chord_shape"),
-                                         ("fingered_melody.txt", "skip_succession")])
+                                         ("fingered_melody.txt", "skip_succession"),
+                                         ("fingered_melody.txt", "range_position")])
 def test_step_cost_stays_linear_in_the_learned_parameters_with_counted_prices(fixtures, score, term, hand):
     piece = load_piece(fixtures / score)
     counts = class_counts([fixtures / "fingered_chords.txt", fixtures / "fingered_melody.txt"])
     for mirrored in (False, True):  # so that the melody's 13 up a third costs, in either hand
         counts.skips[skip_class(2, 60, 4, 60 + (-4 if mirrored else 4), mirrored)] += 10
+    groups = group_members(piece.touches(hand))
+    first = range_contexts([[t.pitch for t in g] for g in groups], hand is Hand.LEFT)[0][0]
+    counts.ranges[range_class(groups[0][0].finger % 5 + 1, first)] += 10  # so that the first note's finger costs
     params = ModelParams(chord_prices=chord_prices(counts.chords), skip_prices=skip_prices(counts.skips),
-                         cost_weights={"chord_shape": 2.0, "skip_succession": 3.0})
+                         range_prices=range_prices(counts.ranges),
+                         cost_weights={"chord_shape": 2.0, "skip_succession": 3.0, "range_position": 0.5})
     touches = piece.touches(hand)
     evaluator = PassageEvaluator(touches, hand, hand_model("M"), params)
     state, charged = evaluator.start(), 0.0
