@@ -6,10 +6,11 @@ import dataclasses
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import NamedTuple
 
 from pianofinger.errors import ParameterError, located
 from pianofinger.evaluator.range_position import RANGE_CLASSES
-from pianofinger.evaluator.succession import CLASSES, spelled_out
+from pianofinger.evaluator.succession import CHORD_CLASSES, SKIP_CLASSES, SUCCESSION_CLASSES, spelled_out
 
 
 def _five(*values: float) -> tuple[float, ...]:
@@ -109,11 +110,23 @@ class ModelParams:
         return float(self.cost_weights.get(name, self.weight(name)))
 
 
-#: The tables of learned prices by class name (each replaces the base's table whole when read),
-#: with the classes each may name and what they are called in errors.
+class PriceTable(NamedTuple):
+    """A table of prices by class name: the classes it may name, how many words of a name must be
+    given (the words after them, which older files left out, may be: :func:`spelled_out`), and
+    what its classes are called in errors."""
+
+    classes: tuple[str, ...]
+    core_words: int
+    what: str
+
+
+#: The tables of learned and counted prices by class name (each replaces the base's table whole
+#: when read): a succession may leave out its key colours and hand, a chord or skip its hand.
 PRICE_TABLES = {
-    table: (classes, f"{table.removesuffix('_prices')} classes")
-    for table, classes in {**CLASSES, "range_prices": RANGE_CLASSES}.items()
+    "succession_prices": PriceTable(SUCCESSION_CLASSES, 2, "succession classes"),
+    "chord_prices": PriceTable(CHORD_CLASSES, 3, "chord classes"),
+    "skip_prices": PriceTable(SKIP_CLASSES, 3, "skip classes"),
+    "range_prices": PriceTable(RANGE_CLASSES, 6, "range classes"),
 }
 #: The hand-set parameters: the field defaults above and the weights of the cost-term table.
 HAND_SET_PARAMS = ModelParams()
@@ -155,13 +168,14 @@ def load_params(path, base: ModelParams | None = None) -> ModelParams:
         raise ParameterError(located(path, f"unknown parameters: {', '.join(unknown)}"))
     price_tables = [table for table in PRICE_TABLES if table in data]
     tables = {}
-    named = {"weights": (COST_TERMS, "cost terms"), "cost_weights": (COST_TERMS, "cost terms"), **PRICE_TABLES}
+    named = {"weights": (COST_TERMS, "cost terms"), "cost_weights": (COST_TERMS, "cost terms"),
+             **{table: (prices.classes, prices.what) for table, prices in PRICE_TABLES.items()}}
     for table, (known, what) in named.items():
         given = data.pop(table, {})
         if not isinstance(given, dict):
             raise ParameterError(located(path, f"{table}: expected a [{table}] table"))
-        if table in CLASSES:
-            given = spelled_out(table, given)  # a file written before the classes had colours or hands
+        if table in PRICE_TABLES:  # a file written before the classes had colours or hands
+            given = spelled_out(given, known, PRICE_TABLES[table].core_words)
         bad = sorted(set(given) - set(known))
         if bad:
             listed = ", ".join(bad[:5]) + (f" and {len(bad) - 5} more" if len(bad) > 5 else "")

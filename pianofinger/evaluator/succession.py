@@ -38,6 +38,8 @@ shared: fitted per hand they did no better.
 
 from __future__ import annotations
 
+import functools
+
 from pianofinger.keyboard import is_black
 
 #: Buckets of the interval (semitones, positive away from the thumb): (name, lowest, highest).
@@ -149,15 +151,8 @@ def skip_class(finger_from: int, pitch_from: int, finger_to: int, pitch_to: int,
     return interval * len(HANDS) + int(mirrored)
 
 
-#: How many words of a class name make its core, which a parameters file must name: the fingers
-#: and the interval (and "chord" or "skip").  Older files left out the words after it (the key
-#: colours of a succession, the hand of a chord or skip); such a name stands for every class it
-#: begins (:func:`spelled_out`).
-CORE_WORDS = {"succession_prices": 2, "chord_prices": 3, "skip_prices": 3}
-CLASSES = {"succession_prices": SUCCESSION_CLASSES, "chord_prices": CHORD_CLASSES, "skip_prices": SKIP_CLASSES}
-
-
-def _short_names(classes, core: int) -> dict[str, tuple[str, ...]]:
+@functools.cache
+def _short_names(classes: tuple[str, ...], core: int) -> dict[str, tuple[str, ...]]:
     """Every name that is a class name less some of its words after the first ``core``, with
     the classes it begins."""
     begun: dict[str, list[str]] = {}
@@ -168,16 +163,13 @@ def _short_names(classes, core: int) -> dict[str, tuple[str, ...]]:
     return {short: tuple(names) for short, names in begun.items()}
 
 
-_SHORT_NAMES = {table: _short_names(CLASSES[table], core) for table, core in CORE_WORDS.items()}
-
-
-def spelled_out(table: str, prices: dict[str, float]) -> dict[str, float]:
-    """A price table (a key of :data:`CLASSES`) by full class name: a name that leaves out the
-    words after its class's core (as files written before the key colours or the hands did,
-    e.g. "24 +3..+4" or "15 chord 12") stands for every class it begins; a class named more
-    fully keeps its own price.  Names that begin no class are kept as they are (for the caller
-    to report)."""
-    short = _SHORT_NAMES[table]
+def spelled_out(prices: dict[str, float], classes: tuple[str, ...], core: int) -> dict[str, float]:
+    """``prices`` by full class name: a name that gives the first ``core`` words of some of
+    ``classes`` but leaves out the words after them (as files written before the key colours or
+    the hands did, e.g. "24 +3..+4" or "15 chord 12") stands for every class it begins; a class
+    named more fully keeps its own price.  Names that begin no class are kept as they are (for
+    the caller to report)."""
+    short = _short_names(classes, core)
     out: dict[str, float] = {}
     for name in sorted(prices, key=lambda n: n.count(" ")):  # the fuller names win
         for full in short.get(name, (name,)):

@@ -123,8 +123,8 @@ def range_prices(counts: np.ndarray, scale: float = RANGE_PRICE_SCALE) -> dict[s
 
 
 def _prices(counts, names, contexts: int, scale: float) -> dict[str, float]:
-    """Prices of classes numbered finger pair by finger pair, ``contexts`` to a pair (an interval
-    in one hand: the hands are counted apart)."""
+    """Prices of classes numbered finger pair by finger pair (or finger by finger), ``contexts``
+    to each (an interval or a place in one hand: the hands are counted apart)."""
     table = (np.asarray(counts, dtype=float) + SMOOTHING).reshape(-1, contexts)  # finger pair x context
     prices = -np.log(table / table.sum(axis=0, keepdims=True))
     prices -= prices.min(axis=0, keepdims=True)
