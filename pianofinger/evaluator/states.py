@@ -172,9 +172,11 @@ def plan_touch(
             # no time to rest: fly straight from the previous key, cutting the postfly short
             t_prefly = max(direct, previous.t_postfly)
             if t_prefly < previous.t_idle:
+                # the flight starts where the rising tip has got to, not where its postfly would end
                 previous = _cut_postfly(previous, t_prefly)
                 changed = previous
                 origin = previous.postfly_end
+                distance = math.dist(key, origin)
             start_point = origin
             rested = False
             flight = touch.start - t_prefly

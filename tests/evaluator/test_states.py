@@ -226,9 +226,12 @@ def test_same_finger_on_two_simultaneous_keys_is_infeasible():
     st.floats(0.0, 1.0),
     st.floats(0.02, 0.4),
     st.integers(1, 5),
+    st.floats(0.01, 0.5),
 )
-def test_same_finger_feasible_exactly_when_the_gap_suffices(pitch, interval, intensity, liaison, gap, finger):
-    first = touch(pitch=pitch, start=0.0, end=0.5, intensity=intensity, liaison=liaison)
+def test_same_finger_feasible_exactly_when_the_gap_suffices(pitch, interval, intensity, liaison, gap, finger, end):
+    # the first note may end after the second starts (it is released early), just as it
+    # starts, or before
+    first = touch(pitch=pitch, start=0.0, end=end, intensity=intensity, liaison=liaison)
     second = touch(pitch=pitch + interval, start=gap, end=gap + 0.3, index=1)
     needed = needed_gap(first, second, finger)
     if abs(gap - needed) < 1e-6:
@@ -242,6 +245,19 @@ def test_same_finger_feasible_exactly_when_the_gap_suffices(pitch, interval, int
     else:
         with pytest.raises(InfeasibleTouch):
             plan(second, finger, previous=previous)
+
+
+def test_a_staccato_note_repeated_at_once_by_the_same_finger_is_feasible():
+    # A detached note (liaison 0) released exactly as the same key is struck again: its pull
+    # ends at the next onset, so the finger presses again from the key top, with no flight.
+    first = touch(pitch=64, start=0.0, end=0.3, intensity=0.3, liaison=0.0)
+    second = touch(pitch=64, start=0.3, end=0.6, intensity=0.3, index=1)
+    previous, _ = plan(first, 1)
+    assert previous.t_postfly == pytest.approx(0.3)
+    p, changed = plan(second, 1, previous=previous)
+    assert changed.t_idle == pytest.approx(0.3)  # the postfly is cut where it begins
+    assert p.start_point == previous.key_point
+    assert p.state_at(0.3) == PUSH
 
 
 def test_a_flight_at_exactly_the_fastest_tip_speed_is_feasible():
