@@ -17,7 +17,9 @@ part of their cost known without new poses stands in as a lower bound
 Two nodes merge when their futures are the same: same number of groups
 placed, the same recent touch plan of every finger (plans that ended more
 than :data:`REST_HORIZON_S` before the next onset no longer matter: the finger
-has rested and hovers above its next key) and the same configuration at the
+has rested and hovers above its next key; but a plan still going on at the
+onset of the last group placed always does, since the next stretch is sampled
+while that group sounds) and the same configuration at the
 last sampled instant (which fixes the wrist the hand-motion term starts from),
 and, when the last groups and the next are single notes, the same fingers on the
 last two (which fix the prices of the next succession and skip).
@@ -104,6 +106,8 @@ class FingeringProblem:
             return ("done", id(state))
         k = state.groups
         horizon = self.groups[k][0].start - REST_HORIZON_S if k < len(self.groups) else -np.inf
+        if k > 0:  # the next stretch's samples see every plan still going on when group k-1 is struck
+            horizon = min(horizon, self.groups[k - 1][0].start)
         recent = tuple(
             p.index if p is not None and p.t_idle > horizon else None for p in state.plans
         )

@@ -94,6 +94,21 @@ def test_uniform_cost_search_prices_successions_and_skips_after_rests_exactly(pi
     assert math.isclose(best.cost, expected, rel_tol=1e-12, abs_tol=1e-12)
 
 
+@settings(max_examples=4, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
+@given(st.lists(st.lists(st.integers(57, 69), min_size=2, max_size=3, unique=True).map(sorted), min_size=2, max_size=3))
+def test_uniform_cost_search_is_exact_for_chords_before_long_rests(chords):
+    # a chord released long before the next onset drops out of the merge key's recent plans,
+    # but the next stretch's poses hold it with the fingers chosen for it: states that differ
+    # only in those fingers must not merge
+    touches = passage([(pitches, 0.3, 0.5) for pitches in chords], rest=1.3)
+    expected = exhaustive_minimum(touches)
+    if math.isinf(expected):
+        return
+    (best,) = best_first(FingeringProblem(touches, Hand.RIGHT, MODEL, DEFAULT_PARAMS, heuristic_weight=0.0),
+                         budget=None)
+    assert math.isclose(best.cost, expected, rel_tol=1e-12, abs_tol=1e-12)
+
+
 class RecordingProblem(FingeringProblem):
     """The fingering problem, recording the merge key of every state it expands; unless
     ``defer``, it works out every successor's cost at once."""
