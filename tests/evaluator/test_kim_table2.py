@@ -143,7 +143,7 @@ def test_the_search_gives_piece_b_kims_fingering():
     strict=True,
     raises=AssertionError,
     reason="not reproduced with the shipped parameters since the range prices: the search gives (13)(15)(14)(25), "
-    "4.66 against 4.71 for Kim's (14)(25)(14)(25), whose index finger on F#3, the lowest fifth of the excerpt's "
+    "4.67 against 4.72 for Kim's (14)(25)(14)(25), whose index finger on F#3, the lowest fifth of the excerpt's "
     "range, the annotators of PIG 031-150 seldom choose (range price 0.47 against the thumb's 0; docs/learning.md)",
 )
 def test_the_search_gives_piece_a_kims_fingering():
