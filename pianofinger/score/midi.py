@@ -9,7 +9,11 @@ Notes. ``note_on`` with velocity 0 is a ``note_off``. Repeated ``note_on`` of
 one pitch on one channel of one track pair with the releases first in, first
 out. A release without a pending ``note_on`` is ignored; a note never released
 ends with its track (warning); a note of no duration lasts ``MIN_DURATION_S``
-(warning). The sustain pedal (CC64) and other controllers are ignored.
+(warning). Notes of one hand on one key that begin within 20 ms of each other
+(two tracks doubling a voice) are one touch, the longer, and a key struck
+again while held is released at the new stroke (warning;
+:func:`~pianofinger.score.timing.one_press_per_key`, as for MusicXML voices).
+The sustain pedal (CC64) and other controllers are ignored.
 Intensity is velocity / 127; liaison comes from the timing
 (:mod:`pianofinger.score.timing`). A touch's source is ``NoteRef("track N",
 None, "eK")``, K the index of its ``note_on`` among the events of track N.
@@ -38,16 +42,16 @@ from __future__ import annotations
 import logging
 import struct
 from collections import defaultdict, deque
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import mido
 import numpy as np
 
 from pianofinger.errors import ScoreError, located
-from pianofinger.score.timing import MIN_DURATION_S, lengthen_empty, liaisons_from_timing
-from pianofinger.timeline import group_onsets
-from pianofinger.touches import Hand, NoteRef, Piece, Touch, make_piece
+from pianofinger.score.timing import MIN_DURATION_S, lengthen_empty, liaisons_from_timing, one_press_per_key
+from pianofinger.timeline import ONSET_TOLERANCE_S, group_onsets
+from pianofinger.touches import LIAISON_NORMAL, Hand, NoteRef, Piece, Touch, make_piece
 
 log = logging.getLogger(__name__)
 
@@ -117,15 +121,20 @@ def read_midi(path: Path, tempo: float | None = None, split: int | None = None) 
         warnings.append(f"{lengthened} notes of no duration were given {MIN_DURATION_S:g} s")
     pitches = [n.pitch for n in notes]
     hands = _hands(notes, pitches, starts, split, warnings)
-    liaisons = np.empty(len(notes))
-    for hand in Hand:
-        mine = np.flatnonzero([h is hand for h in hands])
-        liaisons[mine] = liaisons_from_timing(starts[mine], ends[mine])
-    touches = [
-        Touch(0, n.pitch, float(starts[i]), float(ends[i]), n.velocity / 127, float(liaisons[i]),
+    pressed = [
+        Touch(0, n.pitch, float(starts[i]), float(ends[i]), n.velocity / 127, LIAISON_NORMAL,
               hands[i], source=NoteRef(f"track {n.track}", None, f"e{n.event}"))
         for i, n in enumerate(notes)
     ]
+    touches = one_press_per_key(pressed, ONSET_TOLERANCE_S)
+    if len(touches) < len(pressed):
+        warnings.append(f"{len(pressed) - len(touches)} notes struck on a key the same hand strikes at once "
+                        "were merged into one touch")
+    for hand in Hand:
+        mine = [i for i, t in enumerate(touches) if t.hand is hand]
+        liaisons = liaisons_from_timing([touches[i].start for i in mine], [touches[i].end for i in mine])
+        for i, liaison in zip(mine, liaisons, strict=True):
+            touches[i] = replace(touches[i], liaison=float(liaison))
     for message in warnings:
         log.warning("%s: %s", path, message)
     return make_piece(touches, path, "midi", title=_title(midi), tempo_source=tempo_source,

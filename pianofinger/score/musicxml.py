@@ -64,6 +64,7 @@ from music21.tempo import MetronomeMark
 
 from pianofinger.errors import ScoreError, located
 from pianofinger.score import DEFAULT_TEMPO_QPM
+from pianofinger.score.timing import one_press_per_key
 from pianofinger.touches import (
     LIAISON_NORMAL,
     LIAISON_SLUR,
@@ -154,7 +155,7 @@ def read_musicxml(path: Path, tempo: float | None = None) -> Piece:
     touches = []
     for staff, (written, dynamic_marks) in zip(staves, read, strict=True):
         touches += _touches(staff, written, _Dynamics(dynamic_marks or shared), slurred, times)
-    touches = _one_press_per_key(touches)
+    touches = one_press_per_key(touches, _SAME)
     earliest = min((t.start for t in touches), default=0.0)
     if earliest < 0:
         touches = [replace(t, start=t.start - earliest, end=t.end - earliest) for t in touches]
@@ -428,27 +429,3 @@ def _fingers(arts, count: int) -> list[int | None]:
     if count == 1:
         return marks[:1] or [None]
     return marks if len(marks) == count else [None] * count
-
-
-def _one_press_per_key(touches: list[Touch]) -> list[Touch]:
-    """Merge a key struck at once by two voices (the longer wins); end a held key where it is struck again."""
-    by_key: dict[tuple[Hand, int], list[Touch]] = {}
-    for touch in touches:
-        by_key.setdefault((touch.hand, touch.pitch), []).append(touch)
-    result = []
-    for presses in by_key.values():
-        presses.sort(key=lambda t: t.start)
-        kept = [presses[0]]
-        for touch in presses[1:]:
-            previous = kept[-1]
-            if touch.start - previous.start < _SAME:
-                longer, other = (touch, previous) if touch.end > previous.end else (previous, touch)
-                kept[-1] = replace(
-                    longer, finger=longer.finger or other.finger, intensity=max(touch.intensity, previous.intensity)
-                )
-                continue
-            if previous.end > touch.start:
-                kept[-1] = replace(previous, end=touch.start)
-            kept.append(touch)
-        result.extend(kept)
-    return result

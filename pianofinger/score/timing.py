@@ -1,4 +1,4 @@
-"""Touch properties derived from onset and release times, shared by the MIDI and PIG readers.
+"""Touch properties derived from onset and release times, shared by the readers.
 
 Files that carry only timing (MIDI, PIG) say nothing about slurs or staccato
 dots, so a touch's liaison (Kim, Sec. 3) is read from how it joins the next
@@ -13,14 +13,19 @@ onset of the same hand:
 "The next onset" is the first onset of the next onset group
 (:func:`pianofinger.timeline.group_onsets`), so notes of one chord never count
 as each other's successors.
+
+A key is pressed once at a time (:func:`one_press_per_key`, MusicXML and MIDI):
+two voices or tracks sounding one key of one hand at once are one touch.
 """
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 from pianofinger.timeline import group_onsets
-from pianofinger.touches import LIAISON_NORMAL, LIAISON_SLUR, LIAISON_STACCATO
+from pianofinger.touches import LIAISON_NORMAL, LIAISON_SLUR, LIAISON_STACCATO, Hand, Touch
 
 #: A release at most this long (seconds) before the next onset still counts as legato.
 #: Synthesised playback (PIG) leaves gaps just under 10 ms between slurred notes.
@@ -81,3 +86,33 @@ def lengthen_empty(starts, ends) -> tuple[np.ndarray, int]:
     ends = np.asarray(ends, dtype=float)
     empty = ends <= starts
     return np.where(empty, starts + MIN_DURATION_S, ends), int(empty.sum())
+
+
+def one_press_per_key(touches: list[Touch], simultaneous: float) -> list[Touch]:
+    """Merge presses of one key by one hand that begin within ``simultaneous`` seconds of each
+    other into one touch (the longer, from the first onset, with the louder intensity and any
+    printed finger), and release a held key where it is struck again.
+
+    Returns the touches in the order of their keys, then their onsets.
+    """
+    by_key: dict[tuple[Hand, int], list[Touch]] = {}
+    for touch in touches:
+        by_key.setdefault((touch.hand, touch.pitch), []).append(touch)
+    result = []
+    for presses in by_key.values():
+        presses.sort(key=lambda t: t.start)
+        kept = [presses[0]]
+        for touch in presses[1:]:
+            previous = kept[-1]
+            if touch.start - previous.start < simultaneous:
+                longer, other = (touch, previous) if touch.end > previous.end else (previous, touch)
+                kept[-1] = replace(
+                    longer, start=previous.start, finger=longer.finger or other.finger,
+                    intensity=max(touch.intensity, previous.intensity),
+                )
+                continue
+            if previous.end > touch.start:
+                kept[-1] = replace(previous, end=touch.start)
+            kept.append(touch)
+        result.extend(kept)
+    return result

@@ -50,12 +50,27 @@ def timing(touches):
 
 
 def test_overlapping_same_pitch_pairs_first_in_first_out(tmp_path):
+    # the releases pair first in, first out (0-0.5 s and 0.25-0.75 s); the key cannot be held
+    # while it is struck again, so the first press ends at the second, as in MusicXML
     path = write_midi(tmp_path, [on(60), on(60, 240), off(60, 240), off(60, 240)])
     piece = load_piece(path)
-    assert timing(piece.right) == [(60, 0.0, 0.5), (60, 0.25, 0.75)]
+    assert timing(piece.right) == [(60, 0.0, 0.25), (60, 0.25, 0.75)]
     assert [t.source for t in piece.right] == [NoteRef("track 0", None, "e0"),
                                               NoteRef("track 0", None, "e1")]
     assert piece.left == () and piece.tempo_source == "default"
+
+
+def test_a_key_doubled_by_two_tracks_of_one_hand_is_one_touch(tmp_path, caplog):
+    # a song's melody in the piano's top voice and in a vocal track: the vocal track joins
+    # the right hand, whose mean pitch is nearer its own, and the doubled E4 is struck once, held as long
+    # as the longer note and as loud as the louder
+    piano_right = [on(64, velocity=40), off(64, 480), on(67), off(67, 480)]
+    voice = [on(64, 5, velocity=100), off(64, 715)]
+    piano_left = [on(48), off(48, 480), on(43), off(43, 480)]
+    piece = load_piece(write_midi(tmp_path, piano_right, voice, piano_left))
+    assert timing(piece.right) == [(64, 0.0, 0.75), (67, 0.5, 1.0)]
+    assert piece.right[0].intensity == 100 / 127
+    assert "1 notes struck on a key the same hand strikes at once were merged into one touch" in piece.warnings
 
 
 def test_velocity_zero_is_note_off_and_stray_release_ignored(tmp_path):
