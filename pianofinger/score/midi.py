@@ -18,6 +18,12 @@ Intensity is velocity / 127; liaison comes from the timing
 (:mod:`pianofinger.score.timing`). A touch's source is ``NoteRef("track N",
 None, "eK")``, K the index of its ``note_on`` among the events of track N.
 
+Instruments. Notes on the percussion channel (10) or on a General MIDI
+program that is not a keyboard (:data:`KEYBOARD_PROGRAMS`; a channel without
+``program_change`` is a piano) are skipped, with a warning per track, as the
+MusicXML reader skips parts of other instruments; a file with no keyboard
+note is refused.
+
 Hands, in this order:
 
 1. ``split`` given: pitch >= ``split`` is right, the rest left.
@@ -68,6 +74,14 @@ HAND_MAX_NOTES = 5
 #: Dynamic split: the split point before the first chord, MIDI key (middle C).
 INITIAL_SPLIT = 60
 
+#: General MIDI programs (0-based, as in the file) of keyboard instruments: pianos, electric
+#: pianos, harpsichord, clavinet, celesta (0-8), organs and accordions (16-21, 23; 22 is the
+#: harmonica). Notes on other programs, or on the percussion channel, are skipped.
+KEYBOARD_PROGRAMS = frozenset(range(0, 9)) | frozenset(range(16, 22)) | {23}
+
+#: The General MIDI percussion channel (0-based).
+PERCUSSION_CHANNEL = 9
+
 #: What mido raises on a file it cannot parse.
 _PARSE_ERRORS = (OSError, EOFError, ValueError, LookupError, TypeError, struct.error,
                  mido.KeySignatureError)
@@ -84,6 +98,13 @@ class _Note:
     track: int
     channel: int
     event: int
+    #: the General MIDI program in force on its channel when it began (0, a piano, if none)
+    program: int = 0
+
+    @property
+    def on_keyboard(self) -> bool:
+        """Whether a keyboard instrument plays it (:data:`KEYBOARD_PROGRAMS`, not percussion)."""
+        return self.channel != PERCUSSION_CHANNEL and self.program in KEYBOARD_PROGRAMS
 
 
 def read_midi(path: Path, tempo: float | None = None, split: int | None = None) -> Piece:
@@ -109,6 +130,7 @@ def read_midi(path: Path, tempo: float | None = None, split: int | None = None) 
     notes = _paired_notes(midi, warnings)
     if not notes:
         raise ScoreError(located(path, "has no notes"))
+    notes = _keyboard_notes(notes, path, warnings)
     tempos = _tempo_events(midi)
     if tempo is not None:
         tempo_source = "override"
@@ -162,24 +184,51 @@ def _paired_notes(midi: mido.MidiFile, warnings: list[str]) -> list[_Note]:
     unreleased = 0
     for track_index, track in enumerate(midi.tracks):
         pending: dict[tuple[int, int], deque] = defaultdict(deque)
+        programs: dict[int, int] = defaultdict(int)
         tick = 0
         for event, message in enumerate(track):
             tick += message.time
-            if message.type == "note_on" and message.velocity > 0:
-                pending[message.channel, message.note].append((tick, message.velocity, event))
+            if message.type == "program_change":
+                programs[message.channel] = message.program
+            elif message.type == "note_on" and message.velocity > 0:
+                pending[message.channel, message.note].append((tick, message.velocity, event,
+                                                               programs[message.channel]))
             elif message.type in ("note_on", "note_off"):
                 key = (message.channel, message.note)
                 if pending[key]:
-                    start, velocity, on_event = pending[key].popleft()
+                    start, velocity, on_event, program = pending[key].popleft()
                     notes.append(_Note(message.note, start, tick, velocity, track_index,
-                                       message.channel, on_event))
+                                       message.channel, on_event, program))
         for (channel, pitch), queue in pending.items():
             unreleased += len(queue)
-            notes.extend(_Note(pitch, start, tick, velocity, track_index, channel, on_event)
-                         for start, velocity, on_event in queue)
+            notes.extend(_Note(pitch, start, tick, velocity, track_index, channel, on_event, program)
+                         for start, velocity, on_event, program in queue)
     if unreleased:
         warnings.append(f"{unreleased} notes never released; they end with their track")
     return notes
+
+
+def _keyboard_notes(notes: list[_Note], path: Path, warnings: list[str]) -> list[_Note]:
+    """The notes a keyboard plays; the others are skipped with a warning per track.
+
+    Raises
+    ------
+    ScoreError
+        If no note is on a keyboard program.
+    """
+    kept = [n for n in notes if n.on_keyboard]
+    if not kept:
+        raise ScoreError(located(path, "has no keyboard part: every note is on the percussion channel or a "
+                                       "General MIDI program other than a piano, organ or accordion"))
+    skipped: dict[int, list[_Note]] = defaultdict(list)
+    for n in notes:
+        if not n.on_keyboard:
+            skipped[n.track].append(n)
+    for track, members in sorted(skipped.items()):
+        what = sorted({"percussion" if n.channel == PERCUSSION_CHANNEL else f"program {n.program + 1}"
+                       for n in members})
+        warnings.append(f"skipping track {track} ({len(members)} notes, {', '.join(what)}): not a keyboard")
+    return kept
 
 
 def _tempo_events(midi: mido.MidiFile) -> list[list[tuple[int, int]]]:

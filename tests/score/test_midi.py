@@ -61,8 +61,8 @@ def test_overlapping_same_pitch_pairs_first_in_first_out(tmp_path):
 
 
 def test_a_key_doubled_by_two_tracks_of_one_hand_is_one_touch(tmp_path, caplog):
-    # a song's melody in the piano's top voice and in a vocal track: the vocal track joins
-    # the right hand, whose mean pitch is nearer its own, and the doubled E4 is struck once, held as long
+    # a melody doubled by a second piano track: that track joins the right hand, whose mean
+    # pitch is nearer its own, and the doubled E4 is struck once, held as long
     # as the longer note and as loud as the louder
     piano_right = [on(64, velocity=40), off(64, 480), on(67), off(67, 480)]
     voice = [on(64, 5, velocity=100), off(64, 715)]
@@ -71,6 +71,24 @@ def test_a_key_doubled_by_two_tracks_of_one_hand_is_one_touch(tmp_path, caplog):
     assert timing(piece.right) == [(64, 0.0, 0.75), (67, 0.5, 1.0)]
     assert piece.right[0].intensity == 100 / 127
     assert "1 notes struck on a key the same hand strikes at once were merged into one touch" in piece.warnings
+
+
+def test_tracks_of_other_instruments_and_percussion_are_skipped(tmp_path):
+    # a song: a sung melody (Voice Oohs, program 54) and drums beside the piano's two hands
+    voice = ["program_change channel=2 program=53 time=0", on(72, channel=2), off(72, 480, channel=2)]
+    drums = [on(36, channel=9), off(36, 240, channel=9)]
+    right = ["program_change channel=0 program=0 time=0", on(64), off(64, 480)]
+    left = [on(48, channel=1), off(48, 480, channel=1), on(43, channel=1), off(43, 480, channel=1)]
+    piece = load_piece(write_midi(tmp_path, voice, drums, right, left))
+    assert [t.pitch for t in piece.right] == [64] and [t.pitch for t in piece.left] == [48, 43]
+    assert "skipping track 0 (1 notes, program 54): not a keyboard" in piece.warnings
+    assert "skipping track 1 (1 notes, percussion): not a keyboard" in piece.warnings
+
+
+def test_a_file_without_keyboard_notes_is_refused(tmp_path):
+    path = write_midi(tmp_path, ["program_change channel=0 program=40 time=0", on(67), off(67, 480)])
+    with pytest.raises(ScoreError, match="piece.mid: has no keyboard part"):
+        load_piece(path)
 
 
 def test_velocity_zero_is_note_off_and_stray_release_ignored(tmp_path):
