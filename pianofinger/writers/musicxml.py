@@ -3,7 +3,8 @@
 Each touch's NoteRef is found again by working the key of docs/touches.md out from the raw
 XML the way music21, and so the reader, counts: measure numbers as music21 reads them; the
 onset in quarter notes (``<duration>`` of notes that are neither chord members nor graces,
-``<backup>`` floored at 0, ``<forward>``); the ``<staff>`` (1 if none); the written pitch; and
+``<backup>`` floored at 0, ``<forward>``); the ``<staff>`` (1 if none) of the note, or for a
+chord member of the chord's first note, even when it is written on the other staff; the written pitch; and
 for a grace note its place in the run of graces of its staff and voice before the next
 pitched note. Every fingered note gets one ``<fingering>`` in ``<notations><technical>``
 (above the staff for the right hand, below for the left), replacing any it had; other notes
@@ -139,6 +140,7 @@ def notes_by_ref(root: ElementTree.Element) -> dict[NoteRef, list[_Located]]:
             last_number = number
             position = onset = Fraction(0)
             runs: dict[tuple[str, str | None], int] = {}  # (staff, voice) -> graces in the current run
+            chord_staff = "1"
             for element in measure:
                 if element.tag == "attributes":
                     divisions = _fraction(element.findtext("divisions")) or divisions
@@ -152,10 +154,12 @@ def notes_by_ref(root: ElementTree.Element) -> dict[NoteRef, list[_Located]]:
                         onset = position
                         if not grace:
                             position += _fraction(element.findtext("duration")) / divisions
+                    if not chord:  # a chord's notes are on its first note's staff, as music21 reads them,
+                        chord_staff = (element.findtext("staff") or "1").strip()  # even one written across
                     pitch = element.find("pitch")
                     if pitch is None:
                         continue  # rests and unpitched notes neither sound a key nor end a grace run
-                    staff = (element.findtext("staff") or "1").strip()
+                    staff = chord_staff
                     run = (staff, (element.findtext("voice") or "").strip() or None)
                     if grace:
                         runs[run] = runs.get(run, 0) + (not chord)

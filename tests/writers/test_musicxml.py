@@ -239,6 +239,32 @@ def test_tied_continuations_get_no_finger(tmp_path, fingering_of):
         assert (marks(note) == []) == continued
 
 
+def test_a_chord_written_across_the_staves_is_fingered_on_every_note(tmp_path, fingering_of):
+    # a left-hand chord whose upper note is written on the treble staff (Aloha Oe, bar 14):
+    # music21 reads the chord on the staff of its first note, and so must the writer
+    two_staves = "<attributes><divisions>1</divisions><staves>2</staves><clef number=\"1\"><sign>G</sign>" \
+                 "<line>2</line></clef><clef number=\"2\"><sign>F</sign><line>4</line></clef></attributes>"
+    note = ("<note>{chord}<pitch><step>{step}</step><octave>{octave}</octave></pitch><duration>2</duration>"
+            "<voice>{voice}</voice><type>half</type><staff>{staff}</staff></note>")
+    measure = (
+        note.format(chord="", step="G", octave=4, voice=1, staff=1) + note.format(chord="", step="A", octave=4,
+                                                                                 voice=1, staff=1)
+        + "<backup><duration>4</duration></backup>"
+        + note.format(chord="", step="B", octave=3, voice=2, staff=2)
+        + note.format(chord="<chord/>", step="D", octave=4, voice=2, staff=1)
+        + note.format(chord="", step="G", octave=2, voice=2, staff=2)
+    )
+    source = tmp_path / "cross.musicxml"
+    source.write_text(score(f'<measure number="1">{two_staves}{TEMPO}{measure}</measure>'), encoding="utf-8")
+    piece = piece_of(source)
+    assert [t.pitch for t in piece.left] == [59, 62, 43]  # the chord B3-D4 is the left hand's
+    output = tmp_path / "out.musicxml"
+    fingering = fingering_of(piece)
+    count = annotate_musicxml(source, fingering, output)
+    check_annotated(source, output, fingering, count)
+    assert count == piece.note_count == 5
+
+
 def test_a_touch_without_its_note_is_logged(tmp_path, fingering_of, caplog):
     source = FIXTURES / "chords.musicxml"
     piece = piece_of(source)
