@@ -29,7 +29,8 @@ How a score becomes touches (docs/touches.md gives the NoteRef keys):
   slurred to the next of its voice (the n-th voice of its staff in each measure); else 0.5.
 * Printed fingering: the first digit of a ``<fingering>``, if 1-5. music21 gathers a
   chord's fingerings in pitch order, losing which note had which, so they count only
-  when every note of the chord has one.
+  when every note of the chord has one, or every note but the continuations of ties
+  (which take the finger of the note they continue).
 """
 
 from __future__ import annotations
@@ -385,9 +386,10 @@ def _touches(staff: _Staff, written: list[_Written], levels: _Dynamics, slurred:
         intensity = min(1.0, levels.intensity(w.onset, sudden=w.grace is None) + accent)
         start, end = _seconds(w, float(element.quarterLength), times)
         members = sorted(element.notes, key=lambda n: n.pitch.midi) if isinstance(element, chord.Chord) else [element]
-        for member, finger in zip(members, _fingers(arts, len(members)), strict=True):
+        ties = [member.tie.type if member.tie is not None and w.grace is None else None for member in members]
+        fingers = _fingers(arts, [tie not in ("stop", "continue") for tie in ties])
+        for member, tie, finger in zip(members, ties, fingers, strict=True):
             pitch = member.pitch.midi
-            tie = member.tie.type if member.tie is not None and w.grace is None else None
             tied = open_ties.get(pitch, ()) if tie in ("stop", "continue") else ()
             held = next((i for i in tied if abs(touches[i].end - start) < _SAME), None)
             if held is not None:
@@ -422,10 +424,19 @@ def _accent(mark) -> float:
     return ACCENT_BOOST if isinstance(mark, articulations.Accent) and not isinstance(mark, articulations.Staccato) else 0.0
 
 
-def _fingers(arts, count: int) -> list[int | None]:
-    """Return the printed finger of each of ``count`` notes (pitch order), None where unknown."""
+def _fingers(arts, struck: list[bool]) -> list[int | None]:
+    """Return the printed finger of each note of a note or chord (pitch order), None where unknown.
+
+    ``struck`` marks the notes that are not the continuation of a tie: a chord whose tied
+    notes carry no finger (as fingerings are printed) has one mark for each of the others.
+    """
     digits = [re.search(r"\d", str(a.fingerNumber)) for a in arts if isinstance(a, articulations.Fingering)]
     marks = [int(d[0]) if d and d[0] in "12345" else None for d in digits]
-    if count == 1:
+    if len(struck) == 1:
         return marks[:1] or [None]
-    return marks if len(marks) == count else [None] * count
+    if len(marks) == len(struck):
+        return marks
+    if len(marks) == sum(struck):
+        given = iter(marks)
+        return [next(given) if new else None for new in struck]
+    return [None] * len(struck)

@@ -216,6 +216,27 @@ def test_printed_fingering(fixtures):
     ]  # fmt: skip
 
 
+def test_a_chord_with_a_tied_note_keeps_the_fingers_of_its_struck_notes(tmp_path):
+    # E4 is struck with 1 and held by a tie into a chord whose new C#5 is printed with 5: the
+    # tied note carries no finger, as fingerings are printed (and as annotate writes them)
+    def note(step, alter="", chord="", tie="", finger=""):
+        pitch = f"<step>{step}</step>{alter}<octave>{5 if step == 'C' else 4}</octave>"
+        ties = f'<tie type="{tie}"/>' if tie else ""
+        notations = (f'<tied type="{tie}"/>' if tie else "") + (
+            f"<technical><fingering>{finger}</fingering></technical>" if finger else "")
+        return (f"<note>{chord}<pitch>{pitch}</pitch><duration>1</duration>{ties}<type>quarter</type>"
+                f"<notations>{notations}</notations></note>")
+    measure = note("E", tie="start", finger="1") + note("E", tie="stop") + note("C", "<alter>1</alter>", "<chord/>",
+                                                                               finger="5")
+    path = tmp_path / "tied_chord.musicxml"
+    path.write_text(
+        '<?xml version="1.0" encoding="UTF-8"?><score-partwise version="4.0"><part-list><score-part id="P1">'
+        '<part-name>Piano</part-name></score-part></part-list><part id="P1"><measure number="1"><attributes>'
+        f"<divisions>1</divisions></attributes>{measure}</measure></part></score-partwise>", encoding="utf-8")
+    piece = read_musicxml(path)
+    assert [(t.pitch, t.finger, t.source.note) for t in piece.right] == [(64, 1, "1:0@64"), (73, 5, "1:1@73")]
+
+
 def test_out_of_range_names_the_measure(fixtures):
     with pytest.raises(ScoreError, match=r"out_of_range\.musicxml, measure 2: expected a pitch in A0-C8 .*MIDI 19"):
         read_musicxml(fixtures / "out_of_range.musicxml")
