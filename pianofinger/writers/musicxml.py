@@ -90,6 +90,7 @@ def annotate_musicxml(source: Path, fingering: Fingering, output: Path) -> int:
     annotated: set[int] = set()
     missing = []
     taken: dict[NoteRef, int] = {}  # touches seen per key: the n-th touch of a key gets its n-th note
+    fingers_of: dict[NoteRef, tuple[int, str]] = {}
     for touch, finger in fingering.fingered():
         if touch.source not in found:
             missing.append(touch.source)
@@ -100,6 +101,12 @@ def annotate_musicxml(source: Path, fingering: Fingering, output: Path) -> int:
         if finger is not None:
             _set_fingering(note, measure, finger, PLACEMENT[touch.hand])
             annotated.add(id(note))
+            fingers_of[touch.source] = (finger, PLACEMENT[touch.hand])
+    for ref, (finger, placement) in fingers_of.items():
+        if taken[ref] == 1:  # one touch, more notes: voices sounding the key together all show its finger
+            for note, measure in found[ref][1:]:
+                _set_fingering(note, measure, finger, placement)
+                annotated.add(id(note))
     if missing:
         logger.warning("%s: %d touches name no note of the XML, first %s", source, len(missing), missing[0])
     document = bom + _serialise(root, text).encode(codec, "xmlcharrefreplace")
@@ -128,7 +135,7 @@ def notes_by_ref(root: ElementTree.Element) -> dict[NoteRef, list[_Located]]:
     """Return the pitched ``<note>`` elements of a score under their NoteRef keys, in document order.
 
     A key usually names one note. Two voices striking the same key at once share a key (one
-    touch: the first note is annotated), and so do notes of measures that music21 numbers
+    touch: every such note is annotated with its finger), and so do notes of measures that music21 numbers
     alike, such as Finale's unnumbered ``X1`` after measure 1 (one touch each, in order).
     """
     found: dict[NoteRef, list[_Located]] = {}

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import collections
 import copy
 import functools
 import hashlib
@@ -89,7 +90,7 @@ def music21_notes(path: Path):
 def check_annotated(source: Path, output: Path, fingering, count: int) -> None:
     """Everything the issue asks of an annotated score."""
     ours = {t.source: (f, t.hand) for t, f in fingering.fingered() if f is not None}
-    assert count == len(ours)
+    touches_of = collections.Counter(t.source for t, _ in fingering.fingered())
     # our reader: the same touches, each printed with our finger
     again = load_piece(output)
     assert rows(again) == rows(fingering.piece)
@@ -103,9 +104,12 @@ def check_annotated(source: Path, output: Path, fingering, count: int) -> None:
     found = notes_by_ref(after)
     annotated = set()
     for ref, (finger, hand) in ours.items():
-        note = found[ref][0][0]
-        assert marks(note) == [(str(finger), {"placement": PLACEMENT[hand]})], ref
-        annotated.add(id(note))
+        # a touch that is the only one of its key prints its finger on every note sounding it
+        # (voices in unison), else on its own note
+        for note, _ in found[ref] if touches_of[ref] == 1 else found[ref][:1]:
+            assert marks(note) == [(str(finger), {"placement": PLACEMENT[hand]})], ref
+            annotated.add(id(note))
+    assert count == len(annotated)
     for old, new in zip(before.iter("note"), after.iter("note"), strict=True):
         if id(new) not in annotated:
             assert marks(new) == marks(old)
