@@ -10,9 +10,9 @@ one pitch on one channel of one track pair with the releases first in, first
 out. A release without a pending ``note_on`` is ignored; a note never released
 ends with its track (warning); a note of no duration lasts ``MIN_DURATION_S``
 (warning). Notes of one hand on one key that begin within 20 ms of each other
-(two tracks doubling a voice) are one touch, the longer, and a key struck
-again while held is released at the new stroke (warning;
-:func:`~pianofinger.score.timing.one_press_per_key`, as for MusicXML voices).
+(two tracks doubling a voice) are one touch, the longer (a warning counts
+them), and a key struck again while held is released at the new stroke
+(:func:`~pianofinger.score.timing.one_press_per_key`, as for MusicXML voices).
 The sustain pedal (CC64) and other controllers are ignored.
 Intensity is velocity / 127; liaison comes from the timing
 (:mod:`pianofinger.score.timing`). A touch's source is ``NoteRef("track N",
@@ -99,7 +99,7 @@ class _Note:
     channel: int
     event: int
     #: the General MIDI program in force on its channel when it began (0, a piano, if none)
-    program: int = 0
+    program: int
 
     @property
     def on_keyboard(self) -> bool:

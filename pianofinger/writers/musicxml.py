@@ -161,8 +161,10 @@ def notes_by_ref(root: ElementTree.Element) -> dict[NoteRef, list[_Located]]:
                         onset = position
                         if not grace:
                             position += _fraction(element.findtext("duration")) / divisions
-                    if not chord:  # a chord's notes are on its first note's staff, as music21 reads them,
-                        chord_staff = (element.findtext("staff") or "1").strip()  # even one written across
+                    # a chord's notes are on its first note's staff, as music21 reads them, even one
+                    # written on the other staff
+                    if not chord:
+                        chord_staff = (element.findtext("staff") or "1").strip()
                     pitch = element.find("pitch")
                     if pitch is None:
                         continue  # rests and unpitched notes neither sound a key nor end a grace run
