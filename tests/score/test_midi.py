@@ -60,7 +60,7 @@ def test_overlapping_same_pitch_pairs_first_in_first_out(tmp_path):
     assert piece.left == () and piece.tempo_source == "default"
 
 
-def test_a_key_doubled_by_two_tracks_of_one_hand_is_one_touch(tmp_path, caplog):
+def test_a_key_doubled_by_two_tracks_of_one_hand_is_one_touch(tmp_path):
     # a melody doubled by a second piano track: that track joins the right hand, whose mean
     # pitch is nearer its own, and the doubled E4 is struck once, held as long
     # as the longer note and as loud as the louder
