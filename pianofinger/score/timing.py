@@ -30,6 +30,9 @@ from pianofinger.touches import LIAISON_NORMAL, LIAISON_SLUR, LIAISON_STACCATO, 
 #: A release at most this long (seconds) before the next onset still counts as legato.
 #: Synthesised playback (PIG) leaves gaps just under 10 ms between slurred notes.
 LEGATO_GAP_S = 0.010
+#: Slack (seconds) on that comparison: times read from text or ticks carry rounding errors, and a
+#: gap of exactly ``LEGATO_GAP_S`` (common in PIG) must not turn on the last bit.
+_TIME_SLACK_S = 1e-6
 
 #: A touch sounding less than this fraction of the time to the next onset is staccato.
 STACCATO_FRACTION = 0.5
@@ -60,7 +63,7 @@ def liaisons_from_timing(starts, ends) -> np.ndarray:
         next_onset[order[this]] = starts[order[following[0]]]
     liaison = np.full(len(starts), LIAISON_NORMAL)
     has_next = ~np.isnan(next_onset)
-    legato = has_next & (ends >= next_onset - LEGATO_GAP_S)
+    legato = has_next & (ends >= next_onset - LEGATO_GAP_S - _TIME_SLACK_S)
     staccato = has_next & ~legato & (ends - starts < STACCATO_FRACTION * (next_onset - starts))
     liaison[legato] = LIAISON_SLUR
     liaison[staccato] = LIAISON_STACCATO

@@ -238,6 +238,13 @@ def test_liaison_thresholds(tmp_path):
     assert [t.liaison for t in piece.right] == [1.0, 0.5, 0.0, 0.5, 1.0, 0.5]
 
 
+def test_a_gap_of_exactly_the_legato_gap_is_legato_whatever_the_rounding():
+    # PIG times in seconds as text: next onset minus release is 10 ms, just above or just
+    # below 0.010 in binary floating point (these two were read as 0.5 and 1.0 before)
+    for end, onset in ((2.03, 2.04), (0.39, 0.40)):
+        assert liaisons_from_timing([end - 0.1, onset], [end, onset + 0.1])[0] == 1.0
+
+
 def test_liaison_skips_notes_of_the_same_chord():
     starts = [0.0, 0.005, 1.0]  # the first two are one chord
     ends = [0.2, 1.0, 1.5]
