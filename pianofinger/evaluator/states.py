@@ -19,9 +19,12 @@ Our choices where the paper is silent (docs/cost-terms.md repeats them):
   ended; a finger that rested hovers above its next key (``fly_height``) and
   flies down from there.  No prefly starts before the previous onset of its hand.
 - Successive touches of one finger (Kim's footnote 4): the finger lifts in
-  between; if the next touch comes before the pull of the previous one is
-  over, that pull is moved earlier, and the fingering is infeasible only when
-  the two onsets are closer than push + pull of the first.
+  between; if it must leave before the pull of the previous touch is over,
+  that pull is moved earlier: to leave in time to fly at the fingertip speed,
+  or, when even that comes before the key has sounded, to right after it
+  sounds (the finger then flies faster, at most ``max_tip_speed``).  The
+  fingering is infeasible only when the two onsets are closer than push + pull
+  of the first plus the flight at ``max_tip_speed``.
 """
 
 from __future__ import annotations
@@ -210,19 +213,21 @@ def plan_touch(
 def _free_finger(previous: TouchPlan, touch: Touch, key, finger: int, params: ModelParams):
     """Move the previous touch's pull earlier if the finger must leave for ``key`` before it ends.
 
-    The finger needs push + pull of the previous touch and, for another key, the
-    flight at the fingertip speed (at the fastest, ``max_tip_speed``).
+    The finger leaves in time to fly there at the fingertip speed if it can still sound its
+    previous key first (push, then pull, of that touch).  If it cannot, it lets go as soon as
+    that key has sounded and hurries, at most at ``max_tip_speed``: the legato lost then is the
+    most it can be, so a passage played faster never loses less of it.
     """
     distance = math.dist(key, previous.key_point)
     dt_pull = previous.t_postfly - previous.t_pull
-    for speed in (params.tip_speed, params.max_tip_speed):
-        leave = touch.start - distance / speed
-        if previous.t_postfly <= leave:
-            return previous, None
-        t_pull = leave - dt_pull
-        if t_pull >= previous.t_sound:
-            moved = replace(previous, t_pull=t_pull, t_postfly=leave, t_idle=leave, postfly_rise=0.0)
-            return moved, moved
+    leave = touch.start - distance / params.tip_speed
+    if previous.t_postfly <= leave:
+        return previous, None
+    t_pull = max(leave - dt_pull, previous.t_sound)
+    leave = t_pull + dt_pull
+    if touch.start > previous.t_push and distance <= params.max_tip_speed * (touch.start - leave) * (1.0 + 1e-9):
+        moved = replace(previous, t_pull=t_pull, t_postfly=leave, t_idle=leave, postfly_rise=0.0)
+        return moved, moved
     if touch.start <= previous.t_push:
         raise InfeasibleTouch(
             f"finger {finger} on two simultaneous keys ({pitch_name(previous.pitch)}, {pitch_name(touch.pitch)})"

@@ -261,13 +261,60 @@ def test_a_staccato_note_repeated_at_once_by_the_same_finger_is_feasible():
 
 
 def test_a_flight_at_exactly_the_fastest_tip_speed_is_feasible():
-    # The thumb holds D#5 (staccato, 0-0.5 s) and plays F5 at 0.25 s: push + pull of D#5
-    # (2 x 47.2 ms) and the 56 mm flight at max_tip_speed (22.4 ms) fit easily in 250 ms.
-    # The finger is freed to leave at exactly max_tip_speed, and the flight is then
-    # rejected when rounding puts distance / flight a few ulps above that speed.
+    # The thumb holds D#5 (staccato) and plays F5 just as soon as push and pull of D#5 and the
+    # 56 mm flight at max_tip_speed allow: the planned flight is then at exactly that speed,
+    # and must not be rejected when rounding puts distance / flight a few ulps above it.
     first = touch(pitch=75, start=0.0, end=0.5, intensity=0.5, liaison=0.0)
-    second = touch(pitch=77, start=0.25, end=0.55, intensity=0.5, index=1)
-    assert needed_gap(first, second, finger=1) < 0.125
+    gap = needed_gap(first, touch(pitch=77), finger=1)
+    second = touch(pitch=77, start=gap, end=gap + 0.3, intensity=0.5, index=1)
     previous, _ = plan(first, 1)
     p, _ = plan(second, 1, previous=previous)
-    assert p.t_push == 0.25
+    assert p.t_push == gap
+
+
+def held_down(first, second, finger):
+    """How long (s) the first touch's key is held before its pull when ``finger`` plays both."""
+    previous, _ = plan(first, finger)
+    _, changed = plan(second, finger, previous=previous)
+    return (changed or previous).t_pull - first.start
+
+
+def test_a_finger_hurrying_to_its_next_key_holds_the_last_no_longer_when_the_next_comes_sooner():
+    # Thumb on C4, slurred, then on E4. Below the tempo where the comfortable flight (at
+    # tip_speed) still lets C4 sound, the thumb lets go right after C4 sounds and hurries;
+    # before, it flew at max_tip_speed from as late as that allowed, so playing faster
+    # kept the note longer (and cost less lost legato).
+    def pair(ioi):
+        return (touch(pitch=60, start=0.0, end=ioi, liaison=1.0),
+                touch(pitch=64, start=ioi, end=ioi + 0.3, index=1))
+    a = np.array(contact_point(60, 1, P, False))
+    b = np.array(contact_point(64, 1, P, False))
+    dt = push_duration(0.6, P)
+    boundary = 2 * dt + np.linalg.norm(b - a) / P.tip_speed  # push, pull and the comfortable flight
+    slower, faster = held_down(*pair(1.02 * boundary), 1), held_down(*pair(0.98 * boundary), 1)
+    assert faster <= slower
+    assert faster == pytest.approx(dt)  # released as soon as it sounded
+
+
+@settings(max_examples=150, derandomize=True, deadline=None)
+@given(
+    st.integers(48, 84),
+    st.integers(-7, 7),
+    st.floats(0.15, 1.0),
+    st.floats(0.0, 1.0),
+    st.integers(1, 5),
+    st.floats(0.02, 0.6),
+    st.floats(0.02, 0.6),
+)
+def test_the_same_finger_never_holds_a_key_longer_when_its_next_touch_comes_sooner(
+        pitch, interval, intensity, liaison, finger, gap_a, gap_b):
+    sooner, later = sorted((gap_a, gap_b))
+    held = []
+    for gap in (sooner, later):
+        first = touch(pitch=pitch, start=0.0, end=gap, intensity=intensity, liaison=liaison)
+        second = touch(pitch=pitch + interval, start=gap, end=gap + 0.3, index=1)
+        try:
+            held.append(held_down(first, second, finger))
+        except InfeasibleTouch:
+            return
+    assert held[0] <= held[1] + 1e-12
