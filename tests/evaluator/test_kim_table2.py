@@ -131,7 +131,7 @@ def searched(piece: str) -> str:
 @pytest.mark.xfail(
     strict=True,
     raises=AssertionError,
-    reason="not reproduced with the shipped parameters: the search gives (13)(24)(35)(45), 4.04 against 6.07 for "
+    reason="not reproduced with the shipped parameters: the search gives (13)(24)(35)(34), 5.22 against 6.35 for "
     "Kim's (13)(24)(15)(23), whose thumb and little finger on the minor third D4-F4 the annotators of PIG 031-150 "
     "never chose in the right hand (chord price 2.00; docs/learning.md)",
 )
@@ -139,12 +139,5 @@ def test_the_search_gives_piece_b_kims_fingering():
     assert searched("B") == RESULT["B"]
 
 
-@pytest.mark.xfail(
-    strict=True,
-    raises=AssertionError,
-    reason="not reproduced with the shipped parameters since the range prices: the search gives (13)(15)(14)(25), "
-    "4.67 against 4.72 for Kim's (14)(25)(14)(25), whose index finger on F#3, the lowest fifth of the excerpt's "
-    "range, the annotators of PIG 031-150 seldom choose (range price 0.47 against the thumb's 0; docs/learning.md)",
-)
 def test_the_search_gives_piece_a_kims_fingering():
     assert searched("A") == RESULT["A"]
