@@ -58,7 +58,7 @@ COST_TERMS: dict[str, CostTerm] = {
         9, 0.5, "mm^2", "squared IK error of fingertips in prefly, pull or postfly: leaving the path early (ours)"
     ),
     "legato_break": CostTerm(
-        10, 100.0, "s", "liaison x time a note is cut short so the same finger can play the next (ours)"
+        10, 100.0, "s", "liaison x time a single note is cut short so the same finger can play the next one (ours)"
     ),
     "hand_motion": CostTerm(
         11, 100.0, "m^2/s", "integral of the squared wrist speed (rotations at a 5 cm lever) between instants (ours)"
@@ -74,6 +74,9 @@ COST_TERMS: dict[str, CostTerm] = {
     ),
     "range_position": CostTerm(
         15, 1.0, "1", "counted price of each note's finger by its place among the notes around it (ours; 0 in Kim's)"
+    ),
+    "chord_legato_break": CostTerm(
+        16, 100.0, "s", "legato_break where the note cut short or the finger's next touch is in a chord (ours)"
     ),
 }
 

@@ -206,6 +206,8 @@ class PassageEvaluator:
         self.range_prices = np.array([params.range_prices.get(name, 0.0) for name in RANGE_CLASSES])
         #: each note's place among the notes around it (range_position), per group in pitch order
         self.range_contexts = range_contexts([[t.pitch for t in group] for group in self.groups], self.mirrored)
+        #: touches struck alone, whose lost legato is the line's (legato_break) and not a chord's
+        self._single_notes = {group[0].index for group in self.groups if len(group) == 1}
         #: whether a step's known part is a lower bound of its cost (no term can lower it)
         self._nonnegative = bool((self.solver.cost_weights >= 0).all())
         self.solves = 0
@@ -248,7 +250,7 @@ class PassageEvaluator:
         earliest = self.onsets[k - 1] if k > 0 else group[0].start - 1.0
         held = [p for p in plans if p is not None and p.state_at(group[0].start) in TOUCH_STATES]
         previous_plans = list(plans)
-        legato_lost = 0.0
+        legato_lost = {"legato_break": 0.0, "chord_legato_break": 0.0}
         try:
             for touch, finger in zip(group, fingers):
                 crossing = _crosses(finger, touch.pitch, held, self.mirrored)
@@ -257,7 +259,9 @@ class PassageEvaluator:
                 )
                 if changed is not None:
                     old = previous_plans[finger - 1]
-                    legato_lost += old.liaison * (old.t_pull - changed.t_pull)
+                    line = len(group) == 1 and old.index in self._single_notes
+                    legato_lost["legato_break" if line else "chord_legato_break"] += (
+                        old.liaison * (old.t_pull - changed.t_pull))
                     previous_plans[finger - 1] = changed
                 plans[finger - 1] = plan
         except InfeasibleTouch as err:
@@ -272,7 +276,8 @@ class PassageEvaluator:
             terms = self.solver.cost_weights * extra
             return Step(new_state, float(terms.sum()), terms, plans=tuple(p for p in plans if p), raw=extra,
                         touch_time=np.zeros(5))
-        extra[COST_TERMS["legato_break"].index] = legato_lost
+        for name, lost in legato_lost.items():
+            extra[COST_TERMS[name].index] = lost
         succession = None
         two_back, finger_before = self.succession_fingers(state)
         if finger_before is not None:

@@ -75,7 +75,7 @@ def test_table_is_consistent():
     assert all(term.default_weight > 0 for term in COST_TERMS.values())
     assert N_POSE_TERMS <= len(COST_TERMS)
     assert set(TERM_NAMES[N_POSE_TERMS:]) == {"legato_break", "hand_motion", "succession", "chord_shape",
-                                            "skip_succession", "range_position"}
+                                            "skip_succession", "range_position", "chord_legato_break"}
 
 
 def test_kernel_equals_numpy_reference_on_random_postures():
