@@ -131,7 +131,7 @@ def searched(piece: str) -> str:
 @pytest.mark.xfail(
     strict=True,
     raises=AssertionError,
-    reason="not reproduced with the shipped parameters: the search gives (13)(24)(35)(34), 5.22 against 6.35 for "
+    reason="not reproduced with the shipped parameters: the search gives (13)(24)(35)(34), 4.73 against 6.25 for "
     "Kim's (13)(24)(15)(23), whose thumb and little finger on the minor third D4-F4 the annotators of PIG 031-150 "
     "never chose in the right hand (chord price 2.00; docs/learning.md)",
 )
