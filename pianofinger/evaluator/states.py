@@ -215,8 +215,8 @@ def _free_finger(previous: TouchPlan, touch: Touch, key, finger: int, params: Mo
 
     The finger leaves in time to fly there at the fingertip speed if it can still sound its
     previous key first (push, then pull, of that touch).  If it cannot, it lets go as soon as
-    that key has sounded and hurries, at most at ``max_tip_speed``: the legato lost then is the
-    most it can be, so a passage played faster never loses less of it.
+    that key has sounded and hurries, at most at ``max_tip_speed``.  So a note is never held
+    longer when the finger's next touch comes sooner.
     """
     distance = math.dist(key, previous.key_point)
     dt_pull = previous.t_postfly - previous.t_pull

@@ -156,6 +156,19 @@ def test_terms_sum_to_cost_and_are_non_negative():
     assert evaluation.terms["reach"] < 0.01 * evaluation.cost  # every key was reached
 
 
+def test_a_finger_hopping_along_a_line_pays_legato_break_and_a_chord_moved_as_a_block_chord_legato_break():
+    # the thumb plays C4 then D4 legato, 0.15 s apart: the line loses legato
+    hop = evaluate_fingering(line([60, 62], step=0.15), [1, 1], params=HAND_SET_PARAMS)
+    assert hop.terms["legato_break"] > 0.0 and hop.terms["chord_legato_break"] == 0.0
+    # the sixth C4-A4 moved up a step with the same fingers, 1-5 and 1-5
+    block = check_touches([Touch(0, p, start, start + 0.15, 0.6, 1.0, Hand.RIGHT)
+                           for start, pair in ((0.0, (60, 69)), (0.15, (62, 71))) for p in pair])
+    moved = evaluate_fingering(block, [1, 5, 1, 5], params=HAND_SET_PARAMS)
+    assert moved.terms["chord_legato_break"] > 0.0 and moved.terms["legato_break"] == 0.0
+    # the hand-set weights are equal, so the split changes no hand-set cost
+    assert HAND_SET_PARAMS.cost_weight("legato_break") == HAND_SET_PARAMS.cost_weight("chord_legato_break")
+
+
 def test_samples_are_the_integrand():
     evaluation = evaluate_fingering(line(C_MAJOR), fingers("12312345"))
     times = [t for t, _ in evaluation.samples]

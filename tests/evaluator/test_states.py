@@ -218,16 +218,12 @@ def test_same_finger_on_two_simultaneous_keys_is_infeasible():
         plan(touch(pitch=64, start=0.0, index=1), previous=previous)
 
 
+#: The first of two touches of one finger: its pitch, the interval to the second, its intensity and liaison.
+FIRST_TOUCH = (st.integers(48, 84), st.integers(-7, 7), st.floats(0.15, 1.0), st.floats(0.0, 1.0))
+
+
 @settings(max_examples=150, derandomize=True, deadline=None)
-@given(
-    st.integers(48, 84),
-    st.integers(-7, 7),
-    st.floats(0.15, 1.0),
-    st.floats(0.0, 1.0),
-    st.floats(0.02, 0.4),
-    st.integers(1, 5),
-    st.floats(0.01, 0.5),
-)
+@given(*FIRST_TOUCH, st.floats(0.02, 0.4), st.integers(1, 5), st.floats(0.01, 0.5))
 def test_same_finger_feasible_exactly_when_the_gap_suffices(pitch, interval, intensity, liaison, gap, finger, end):
     # the first note may end after the second starts (it is released early), just as it
     # starts, or before
@@ -297,15 +293,7 @@ def test_a_finger_hurrying_to_its_next_key_holds_the_last_no_longer_when_the_nex
 
 
 @settings(max_examples=150, derandomize=True, deadline=None)
-@given(
-    st.integers(48, 84),
-    st.integers(-7, 7),
-    st.floats(0.15, 1.0),
-    st.floats(0.0, 1.0),
-    st.integers(1, 5),
-    st.floats(0.02, 0.6),
-    st.floats(0.02, 0.6),
-)
+@given(*FIRST_TOUCH, st.integers(1, 5), st.floats(0.02, 0.6), st.floats(0.02, 0.6))
 def test_the_same_finger_never_holds_a_key_longer_when_its_next_touch_comes_sooner(
         pitch, interval, intensity, liaison, finger, gap_a, gap_b):
     sooner, later = sorted((gap_a, gap_b))
