@@ -183,7 +183,7 @@ def plan_touch(
             start_point = origin
             rested = False
             flight = touch.start - t_prefly
-            if distance > 0 and (flight <= 0 or distance > params.max_tip_speed * flight * (1.0 + 1e-9)):
+            if distance > 0 and (flight <= 0 or not _can_fly(distance, flight, params)):
                 raise InfeasibleTouch(
                     f"finger {finger} cannot fly from {pitch_name(previous.pitch)} to {pitch_name(touch.pitch)} "
                     f"in {max(flight, 0) * 1000:.0f} ms"
@@ -218,6 +218,10 @@ def _free_finger(previous: TouchPlan, touch: Touch, key, finger: int, params: Mo
     that key has sounded and hurries, at most at ``max_tip_speed``.  So a note is never held
     longer when the finger's next touch comes sooner.
     """
+    if touch.start <= previous.t_push:
+        raise InfeasibleTouch(
+            f"finger {finger} on two simultaneous keys ({pitch_name(previous.pitch)}, {pitch_name(touch.pitch)})"
+        )
     distance = math.dist(key, previous.key_point)
     dt_pull = previous.t_postfly - previous.t_pull
     leave = touch.start - distance / params.tip_speed
@@ -225,19 +229,21 @@ def _free_finger(previous: TouchPlan, touch: Touch, key, finger: int, params: Mo
         return previous, None
     t_pull = max(leave - dt_pull, previous.t_sound)
     leave = t_pull + dt_pull
-    if touch.start > previous.t_push and distance <= params.max_tip_speed * (touch.start - leave) * (1.0 + 1e-9):
+    if _can_fly(distance, touch.start - leave, params):
         moved = replace(previous, t_pull=t_pull, t_postfly=leave, t_idle=leave, postfly_rise=0.0)
         return moved, moved
-    if touch.start <= previous.t_push:
-        raise InfeasibleTouch(
-            f"finger {finger} on two simultaneous keys ({pitch_name(previous.pitch)}, {pitch_name(touch.pitch)})"
-        )
     needed = (previous.t_sound - previous.t_push) + dt_pull + distance / params.max_tip_speed
     raise InfeasibleTouch(
         f"finger {finger} has no time to lift between {pitch_name(previous.pitch)} and "
         f"{pitch_name(touch.pitch)}: {1000 * (touch.start - previous.t_push):.0f} ms < "
         f"{1000 * needed:.0f} ms for push, pull and flight"
     )
+
+
+def _can_fly(distance: float, flight: float, params: ModelParams) -> bool:
+    """Whether a fingertip covers ``distance`` (m) in ``flight`` (s) no faster than
+    ``max_tip_speed``, a few ulps of rounding allowed (a flight planned at exactly that speed)."""
+    return distance <= params.max_tip_speed * flight * (1.0 + 1e-9)
 
 
 def _cut_postfly(plan: TouchPlan, t_end: float) -> TouchPlan:

@@ -173,12 +173,13 @@ def test_the_passage_raises_the_arc_of_a_finger_crossing_over_a_held_one():
 # --- the same finger on successive touches -------------------------------------------------------
 
 
-def needed_gap(first, second, finger=2):
-    """Push + pull of the first touch plus the flight between the keys at the fastest tip speed."""
+def needed_gap(first, second, finger=2, speed=P.max_tip_speed):
+    """Push + pull of the first touch plus the flight between the keys at ``speed`` (m/s; by
+    default the fastest tip speed)."""
     a = np.array(contact_point(first.pitch, finger, P, False))
     b = np.array(contact_point(second.pitch, finger, P, False))
     dt = push_duration(first.intensity, P)
-    return 2 * dt + np.linalg.norm(b - a) / P.max_tip_speed
+    return 2 * dt + np.linalg.norm(b - a) / speed
 
 
 @pytest.mark.parametrize("second_pitch", [60, 62, 67, 61])
@@ -283,13 +284,10 @@ def test_a_finger_hurrying_to_its_next_key_holds_the_last_no_longer_when_the_nex
     def pair(ioi):
         return (touch(pitch=60, start=0.0, end=ioi, liaison=1.0),
                 touch(pitch=64, start=ioi, end=ioi + 0.3, index=1))
-    a = np.array(contact_point(60, 1, P, False))
-    b = np.array(contact_point(64, 1, P, False))
-    dt = push_duration(0.6, P)
-    boundary = 2 * dt + np.linalg.norm(b - a) / P.tip_speed  # push, pull and the comfortable flight
+    boundary = needed_gap(*pair(1.0), finger=1, speed=P.tip_speed)  # push, pull and the comfortable flight
     slower, faster = held_down(*pair(1.02 * boundary), 1), held_down(*pair(0.98 * boundary), 1)
     assert faster <= slower
-    assert faster == pytest.approx(dt)  # released as soon as it sounded
+    assert faster == pytest.approx(push_duration(0.6, P))  # released as soon as it sounded
 
 
 @settings(max_examples=150, derandomize=True, deadline=None)
