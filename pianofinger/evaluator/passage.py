@@ -52,6 +52,9 @@ from pianofinger.touches import Hand, Touch, pitch_name
 #: Grid (m) to which fingertip targets are rounded for solving and caching poses.
 TARGET_GRID = 2.5e-4
 
+_CHORD, _RANGE, _SUCCESSION, _SKIP = (COST_TERMS[name].index for name in
+                                      ("chord_shape", "range_position", "succession", "skip_succession"))
+
 
 @dataclass(frozen=True, slots=True)
 class HandState:
@@ -267,26 +270,13 @@ class PassageEvaluator:
         except InfeasibleTouch as err:
             return _infeasible(f"{err} at {_where(group[0])}")
         new_state = HandState(groups=k + 1, plans=tuple(plans))
-        extra = np.zeros_like(self.solver.weights)
-        extra[COST_TERMS["chord_shape"].index] = self.chord_prices[
-            list(chord_classes(fingers, [t.pitch for t in group], self.mirrored))].sum()
-        extra[COST_TERMS["range_position"].index] = self.range_prices[
-            [range_class(finger, context) for finger, context in zip(fingers, self.range_contexts[k])]].sum()
+        extra, succession = self.priced_terms(k, fingers, *self.succession_fingers(state))
         if k == 0:
             terms = self.solver.cost_weights * extra
             return Step(new_state, float(terms.sum()), terms, plans=tuple(p for p in plans if p), raw=extra,
                         touch_time=np.zeros(5))
         for name, lost in legato_lost.items():
             extra[COST_TERMS[name].index] = lost
-        succession = None
-        two_back, finger_before = self.succession_fingers(state)
-        if finger_before is not None:
-            succession = succession_class(finger_before, self.groups[k - 1][0].pitch, fingers[0], group[0].pitch,
-                                          self.mirrored)
-            extra[COST_TERMS["succession"].index] = self.succession_prices[succession]
-        if two_back is not None:
-            skip = skip_class(two_back, self.groups[k - 2][0].pitch, fingers[0], group[0].pitch, self.mirrored)
-            extra[COST_TERMS["skip_succession"].index] = self.skip_prices[skip]
         window = [p for p in previous_plans if p is not None] + [plans[f - 1] for f in fingers]
         samples = [(t, configuration_at(t, window), weight) for t, weight in self._stretch_samples(k, previous_plans)]
         last_t, last_config, _ = samples[-1]
@@ -322,15 +312,61 @@ class PassageEvaluator:
         samples = [(t, configuration_at(t, plans), released - self.onsets[k])]
         return self._integrate(state, state, plans, samples, self.groups[k], np.zeros_like(self.solver.weights))
 
+    def priced_terms(self, k: int, fingers, two_back: int | None, finger_before: int | None):
+        """The priced terms (raw, in :data:`COST_TERMS` order; the rest 0) of placing group ``k``
+        with ``fingers``: its chord and range prices, and its succession and skip prices from
+        ``finger_before`` on the last group and ``two_back`` on the one before (None where no
+        such price applies, as :meth:`succession_fingers` gives them); and the succession
+        class (or None)."""
+        extra = np.zeros_like(self.solver.weights)
+        extra[_CHORD], extra[_RANGE] = self.group_prices(k, fingers)
+        succession = None
+        if finger_before is not None:
+            succession, extra[_SUCCESSION] = self.succession_price(k, finger_before, fingers[0])
+        if two_back is not None:
+            extra[_SKIP] = self.skip_price(k, two_back, fingers[0])
+        return extra, succession
+
+    def group_prices(self, k: int, fingers) -> tuple[float, float]:
+        """The chord and range prices (raw) of group ``k`` played with ``fingers``."""
+        pitches = [t.pitch for t in self.groups[k]]
+        chord = self.chord_prices[list(chord_classes(fingers, pitches, self.mirrored))].sum()
+        places = self.range_prices[[range_class(f, c) for f, c in zip(fingers, self.range_contexts[k])]].sum()
+        return float(chord), float(places)
+
+    def succession_price(self, k: int, finger_before: int, finger: int) -> tuple[int, float]:
+        """The class and price (raw) of the succession into single note ``k`` played by
+        ``finger`` from the single note before it played by ``finger_before``."""
+        succession = succession_class(finger_before, self.groups[k - 1][0].pitch, finger, self.groups[k][0].pitch,
+                                      self.mirrored)
+        return succession, float(self.succession_prices[succession])
+
+    def skip_price(self, k: int, two_back: int, finger: int) -> float:
+        """The skip price (raw) of single note ``k`` played by ``finger`` when the single note
+        two before it was played by ``two_back``."""
+        return float(self.skip_prices[skip_class(two_back, self.groups[k - 2][0].pitch, finger,
+                                                 self.groups[k][0].pitch, self.mirrored)])
+
+    def price_links(self, k: int) -> tuple[bool, bool]:
+        """Whether placing group ``k`` pays a skip price (on the finger two groups back) and a
+        succession price (on the last group's): when those groups and group ``k`` are single
+        notes."""
+        def single(j: int) -> bool:
+            return 0 <= j < len(self.groups) and len(self.groups[j]) == 1
+
+        succession = k >= 1 and single(k) and single(k - 1)
+        return succession and k >= 2 and single(k - 2), succession
+
     def succession_fingers(self, state: HandState) -> tuple[int | None, int | None]:
         """The fingers the next step's succession and skip prices depend on: on the group two
         back, when it, the last group and the next are single notes, and on the last group,
         when it and the next are single notes (each None otherwise)."""
         k = state.groups
-        if k == 0 or k >= len(self.groups) or len(self.groups[k - 1]) != 1 or len(self.groups[k]) != 1:
+        skip, succession = self.price_links(k)
+        if not succession:
             return None, None
         last = self._finger_on(state, self.groups[k - 1][0].index)
-        if k == 1 or len(self.groups[k - 2]) != 1:
+        if not skip:
             return None, last
         # a finger keeps its latest plan, so the note two back has none left only if the last
         # note was played by the same finger
