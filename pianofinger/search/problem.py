@@ -6,7 +6,9 @@ chord never cross), and the step cost is the evaluator's integral of G over the
 new stretch only, from the hand's state carried in the node.  Assignments
 whose keys lie farther apart than the two fingers can span flat are pruned
 before any kinematics.  The heuristic is ``weight * touches left * average
-cost per touch`` (Kim, Sec. 2); weight 0 gives uniform-cost search.
+cost per touch`` (Kim, Sec. 2) plus the cheapest prices of the groups still to
+place (:mod:`~pianofinger.search.prices_ahead`), a lower bound of their cost
+that never lets A* miss the optimum: weight 0 gives the exact search.
 
 Successors come :class:`~pianofinger.search.astar.Deferred`: their touch plans,
 sampled configurations and merge key are worked out at once, their poses
@@ -37,6 +39,7 @@ from pianofinger.evaluator.passage import HandState, PassageEvaluator, PendingSt
 from pianofinger.evaluator.spans import overspread_pair
 from pianofinger.hand import HandModel
 from pianofinger.search.astar import Deferred
+from pianofinger.search.prices_ahead import PricesAhead
 from pianofinger.touches import Hand, Touch
 
 #: A finger's last touch still shapes the future if it ended less than this long (s)
@@ -57,6 +60,7 @@ class FingeringProblem:
         self.respect_printed = respect_printed
         self._left = [sum(len(g) for g in self.groups[k:]) for k in range(len(self.groups) + 1)]
         self._actions = [self._chord_fingerings(group) for group in self.groups]
+        self._prices_ahead: PricesAhead | None = None  # built when the search first asks
         self._reasons: dict[int, str] = {}
 
     # -- the Problem protocol -------------------------------------------------------------
@@ -96,7 +100,11 @@ class FingeringProblem:
     def heuristic(self, state) -> float:
         if isinstance(state, _Finished):
             return 0.0
-        return self.weight * self._left[state.groups] * self.params.average_touch_cost
+        if self._prices_ahead is None:
+            self._prices_ahead = PricesAhead(self.evaluator, self._actions)
+        k = state.groups
+        prices = self._prices_ahead.bound(k, *self.evaluator.succession_fingers(state))
+        return prices + self.weight * self._left[k] * self.params.average_touch_cost
 
     def depth(self, state) -> int:
         return len(self.groups) + 1 if isinstance(state, _Finished) else state.groups
