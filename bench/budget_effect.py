@@ -13,11 +13,12 @@ import numpy as np
 
 from pianofinger.evaluator.params import DEFAULT_PARAMS
 from pianofinger.hand import hand_model
-from pianofinger.search import find_hand_fingering
+from pianofinger.search import DEFAULT_BUDGET, find_hand_fingering
 from pianofinger.touches import Hand, Touch, check_touches
 
-SETTINGS = {"exact (weight 0, no budget)": (0.0, None), "weight 1, no budget": (1.0, None),
-            "weight 1, budget 12 (default)": (1.0, 12), "weight 1, budget 4": (1.0, 4)}
+SETTINGS = {"exact (weight 0, no budget)": (0.0, None), "weight 1, no budget": (1.0, None)}
+SETTINGS.update({f"weight 1, budget {b}" + (" (default)" if b == DEFAULT_BUDGET else ""): (1.0, b)
+                 for b in sorted({12, DEFAULT_BUDGET, 4}, reverse=True)})
 
 
 def random_passage(rng, notes: int):

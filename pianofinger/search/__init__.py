@@ -22,7 +22,7 @@ log = logging.getLogger(__name__)
 
 #: Default bound on the nodes expanded per onset group: keeps the work linear in the
 #: length of a piece (docs/benchmarks.md measures what it costs against the exact search).
-DEFAULT_BUDGET = 12
+DEFAULT_BUDGET = 6
 #: Passages given up on (at least; or a tenth of the onset groups) before the search of a hand fails.
 MAX_UNPLAYABLE = 50
 #: A note still sounding this long (s) after an onset is held over it: if the hand cannot
