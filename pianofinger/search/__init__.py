@@ -62,7 +62,8 @@ def find_fingering(
     alternatives : int
         Also report this many next-best complete fingerings per hand.
     heuristic_weight : float
-        Weight of the heuristic; 0 gives uniform-cost search.
+        Weight of the heuristic's estimate per touch left; 0 leaves only the prices
+        ahead, a lower bound, so that without a budget the search is exact.
     budget : int or None
         Most nodes expanded per onset group; None for the exact search.
     respect_printed : bool

@@ -66,7 +66,7 @@ group = st.tuples(
 
 @settings(max_examples=6, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
 @given(st.lists(group, min_size=2, max_size=3))
-def test_uniform_cost_search_finds_the_exhaustive_minimum(notes):
+def test_the_exact_search_finds_the_exhaustive_minimum(notes):
     touches = passage(notes)
     expected = exhaustive_minimum(touches)
     problem = FingeringProblem(touches, Hand.RIGHT, MODEL, DEFAULT_PARAMS, heuristic_weight=0.0)
@@ -78,7 +78,7 @@ def test_uniform_cost_search_finds_the_exhaustive_minimum(notes):
 
 @settings(max_examples=5, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
 @given(st.lists(st.integers(57, 72), min_size=3, max_size=4), st.integers(0, 2**32 - 1))
-def test_uniform_cost_search_prices_successions_and_skips_after_rests_exactly(pitches, seed):
+def test_the_exact_search_prices_successions_and_skips_after_rests_exactly(pitches, seed):
     # rests longer than REST_HORIZON_S: the fingers on the last two notes drop out of the merge
     # key's recent plans, but the next succession's and skip's prices still depend on them (the
     # last sampled configuration, in the key too, still shows the finger two notes back)
@@ -96,7 +96,7 @@ def test_uniform_cost_search_prices_successions_and_skips_after_rests_exactly(pi
 
 @settings(max_examples=4, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
 @given(st.lists(st.lists(st.integers(57, 69), min_size=2, max_size=3, unique=True).map(sorted), min_size=2, max_size=3))
-def test_uniform_cost_search_is_exact_for_chords_before_long_rests(chords):
+def test_the_exact_search_finds_the_minimum_for_chords_before_long_rests(chords):
     # a chord released long before the next onset drops out of the merge key's recent plans,
     # but the next stretch's poses hold it with the fingers chosen for it: states that differ
     # only in those fingers must not merge
