@@ -52,8 +52,9 @@ from pianofinger.touches import Hand, Touch, pitch_name
 #: Grid (m) to which fingertip targets are rounded for solving and caching poses.
 TARGET_GRID = 2.5e-4
 
-_CHORD, _RANGE, _SUCCESSION, _SKIP = (COST_TERMS[name].index for name in
-                                      ("chord_shape", "range_position", "succession", "skip_succession"))
+#: The terms a step pays as prices of its fingers (:meth:`PassageEvaluator.priced_terms`).
+PRICED_TERMS = ("chord_shape", "range_position", "succession", "skip_succession")
+_CHORD, _RANGE, _SUCCESSION, _SKIP = (COST_TERMS[name].index for name in PRICED_TERMS)
 
 
 @dataclass(frozen=True, slots=True)
@@ -211,8 +212,9 @@ class PassageEvaluator:
         self.range_contexts = range_contexts([[t.pitch for t in group] for group in self.groups], self.mirrored)
         #: touches struck alone, whose lost legato is the line's (legato_break) and not a chord's
         self._single_notes = {group[0].index for group in self.groups if len(group) == 1}
-        #: whether a step's known part is a lower bound of its cost (no term can lower it)
-        self._nonnegative = bool((self.solver.cost_weights >= 0).all())
+        #: whether no cost weight is negative: then a step's known part, and the prices of the
+        #: groups ahead, are lower bounds of its cost (no other term can lower it)
+        self.nonnegative = bool((self.solver.cost_weights >= 0).all())
         self.solves = 0
         self.lookups = 0
 
@@ -281,7 +283,7 @@ class PassageEvaluator:
         samples = [(t, configuration_at(t, window), weight) for t, weight in self._stretch_samples(k, previous_plans)]
         last_t, last_config, _ = samples[-1]
         stand_in = HandState(new_state.groups, new_state.plans, (last_t, None, last_config.key))
-        known = self._known_cost(extra, samples) if self._nonnegative else -math.inf
+        known = self._known_cost(extra, samples) if self.nonnegative else -math.inf
         return PendingStep(state, stand_in, known, window, samples, extra, succession)
 
     def complete(self, pending: PendingStep) -> Step:

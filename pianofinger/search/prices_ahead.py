@@ -16,7 +16,7 @@ with it.
 from __future__ import annotations
 
 from pianofinger.evaluator.costs import COST_TERMS
-from pianofinger.evaluator.passage import PassageEvaluator
+from pianofinger.evaluator.passage import PRICED_TERMS, PassageEvaluator
 
 #: The fingers a price may depend on, or None where no price links the groups.
 Link = int | None
@@ -33,9 +33,8 @@ class PricesAhead:
     def __init__(self, evaluator: PassageEvaluator, choices: list[list[tuple[int, ...]]]):
         count = len(choices)
         weights = evaluator.solver.cost_weights
-        chord_w, range_w, succession_w, skip_w = (float(weights[COST_TERMS[name].index]) for name in
-                                                  ("chord_shape", "range_position", "succession", "skip_succession"))
-        self._valid = bool((weights >= 0).all())
+        chord_w, range_w, succession_w, skip_w = (float(weights[COST_TERMS[name].index]) for name in PRICED_TERMS)
+        self._valid = evaluator.nonnegative
         self._tables: list[dict[tuple[Link, Link], float]] = [{} for _ in range(count + 1)]
         self._tables[count][(None, None)] = 0.0
         if not self._valid:
