@@ -41,7 +41,10 @@ class PoseCache:
         self._solutions[shape] = solution
 
 
-_shared: tuple[tuple, PoseCache] | None = None
+#: The process's caches by fingerprint of model and parameters, the most recently used last.
+_shared: dict[tuple, PoseCache] = {}
+#: Caches kept at once: the search's (poses to a looser tolerance) and the evaluator's.
+SHARED_CACHES = 2
 
 
 def _fingerprint(model: HandModel, params: ModelParams) -> tuple:
@@ -50,15 +53,16 @@ def _fingerprint(model: HandModel, params: ModelParams) -> tuple:
 
 
 def shared_pose_cache(model: HandModel, params: ModelParams) -> PoseCache:
-    """This process's cache for ``model`` and ``params``; one for other ones replaces it."""
-    global _shared
+    """This process's cache for ``model`` and ``params``; beyond :data:`SHARED_CACHES`
+    models and parameters, the one used least recently is dropped."""
     fingerprint = _fingerprint(model, params)
-    if _shared is None or _shared[0] != fingerprint:
-        _shared = (fingerprint, PoseCache())
-    return _shared[1]
+    cache = _shared.pop(fingerprint, None)
+    _shared[fingerprint] = cache = PoseCache() if cache is None else cache
+    while len(_shared) > SHARED_CACHES:
+        del _shared[next(iter(_shared))]
+    return cache
 
 
 def reset_shared_pose_cache() -> None:
     """Forget this process's solutions (to time solves from a cold cache)."""
-    global _shared
-    _shared = None
+    _shared.clear()

@@ -27,6 +27,19 @@ def test_one_shared_cache_per_hand_model_and_parameters():
     assert shared_pose_cache(hand_model("L"), replace(DEFAULT_PARAMS, tip_speed=0.5)) is not other
 
 
+def test_the_search_s_cache_and_the_evaluator_s_are_kept_side_by_side():
+    reset_shared_pose_cache()
+    exact = shared_pose_cache(hand_model("M"), DEFAULT_PARAMS)
+    exact.put(("shape",), "pose")
+    looser = shared_pose_cache(hand_model("M"), replace(DEFAULT_PARAMS, pose_ftol=1e-2))
+    assert looser is not exact
+    assert shared_pose_cache(hand_model("M"), DEFAULT_PARAMS) is exact  # not dropped for the other one
+    assert shared_pose_cache(hand_model("M"), replace(DEFAULT_PARAMS, tip_speed=0.5)) is not looser
+    # a third set of parameters drops the one used least recently (the looser one), not the last used
+    assert shared_pose_cache(hand_model("M"), DEFAULT_PARAMS) is exact
+    assert shared_pose_cache(hand_model("M"), replace(DEFAULT_PARAMS, pose_ftol=1e-2)) is not looser
+
+
 def test_reset_forgets_the_shared_cache():
     cache = shared_pose_cache(hand_model("M"), DEFAULT_PARAMS)
     reset_shared_pose_cache()
