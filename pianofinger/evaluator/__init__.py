@@ -52,6 +52,10 @@ class Evaluation:
     failed_group : int or None
         When infeasible, the onset group (0 the first, in ``group_members`` order) the
         hand could not play after the ones before it.
+    shares : tuple of float
+        Each touch's share of the cost, in touch order: the cost of the stretch its onset
+        group is played over, split evenly among the group's touches (the end of the
+        passage goes to the last group).  Empty when infeasible.
     """
 
     cost: float
@@ -63,6 +67,7 @@ class Evaluation:
     lookups: int = 0
     samples: tuple[tuple[float, float], ...] = field(default=())
     failed_group: int | None = None
+    shares: tuple[float, ...] = field(default=())
 
 
 def evaluate_fingering(
@@ -109,6 +114,7 @@ def evaluate_fingering(
     total = np.zeros(len(TERM_NAMES))
     plans = {}
     samples: list[tuple[float, float]] = []
+    share_of: dict[int, float] = {}
     groups = group_members(touches)
     for k, group in enumerate(groups):
         step = evaluator.extend(state, tuple(finger_of[t.index] for t in group))
@@ -118,11 +124,13 @@ def evaluate_fingering(
         samples += step.samples
         plans.update({p.index: p for p in step.plans})
         state = step.state
+        share_of.update((t.index, step.cost / len(group)) for t in group)
     final = evaluator.finish(state)
     if final.state is None:
         return _infeasible(final.reason, evaluator, len(groups) - 1)
     total += final.terms
     samples += final.samples
+    share_of.update((t.index, share_of[t.index] + final.cost / len(groups[-1])) for t in groups[-1])
     motion = None
     if motion_fps is not None:
         motion = build_motion(list(plans.values()), touches, evaluator.solver, hand, motion_fps)
@@ -135,6 +143,7 @@ def evaluate_fingering(
         solves=evaluator.solves,
         lookups=evaluator.lookups,
         samples=tuple(samples),
+        shares=tuple(share_of[t.index] for t in touches),
     )
 
 
