@@ -1,7 +1,10 @@
-"""Effect of the per-depth budget (and the heuristic) against the exact search on short passages
-(not a test; results go to docs/benchmarks.md).
+"""Effect of the per-depth budget, the heuristic and the search's looser pose tolerance against
+the exact search on short passages (not a test; results go to docs/benchmarks.md).
 
     python bench/budget_effect.py [--passages N] [--notes K]
+
+Every cost is the evaluator's (at the parameters' own pose tolerance), whatever the search
+priced its steps at.
 """
 
 from __future__ import annotations
@@ -13,12 +16,14 @@ import numpy as np
 
 from pianofinger.evaluator.params import DEFAULT_PARAMS
 from pianofinger.hand import hand_model
-from pianofinger.search import DEFAULT_BUDGET, find_hand_fingering
+from pianofinger.search import DEFAULT_BUDGET, SEARCH_POSE_FTOL, find_hand_fingering
 from pianofinger.touches import Hand, Touch, check_touches
 
-SETTINGS = {"exact (weight 0, no budget)": (0.0, None), "weight 1, no budget": (1.0, None)}
-SETTINGS.update({f"weight 1, budget {b}" + (" (default)" if b == DEFAULT_BUDGET else ""): (1.0, b)
-                 for b in sorted({12, DEFAULT_BUDGET, 4}, reverse=True)})
+#: name: (heuristic weight, budget, the search's pose tolerance; None = the evaluator's)
+SETTINGS = {"exact (weight 0, no budget)": (0.0, None, None), "weight 1, no budget": (1.0, None, None)}
+SETTINGS.update({f"weight 1, budget {b}": (1.0, b, None) for b in sorted({12, DEFAULT_BUDGET, 4}, reverse=True)})
+SETTINGS[f"weight 1, budget {DEFAULT_BUDGET}, poses to {SEARCH_POSE_FTOL:g} (default)"] = (
+    1.0, DEFAULT_BUDGET, SEARCH_POSE_FTOL)
 
 
 def random_passage(rng, notes: int):
@@ -38,10 +43,10 @@ def main() -> None:
     rows = {name: [] for name in SETTINGS}
     for _ in range(args.passages):
         touches = random_passage(rng, args.notes)
-        for name, (weight, budget) in SETTINGS.items():
+        for name, (weight, budget, pose_ftol) in SETTINGS.items():
             began = time.perf_counter()
             found = find_hand_fingering(touches, Hand.RIGHT, model, DEFAULT_PARAMS, heuristic_weight=weight,
-                                        budget=budget)
+                                        budget=budget, search_pose_ftol=pose_ftol)
             rows[name].append((found.cost, found.fingers, found.stats.expanded, time.perf_counter() - began))
     exact = rows["exact (weight 0, no budget)"]
     print(f"{args.passages} random passages of {args.notes} notes")

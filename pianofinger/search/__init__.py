@@ -8,6 +8,7 @@ from collections.abc import Callable
 from dataclasses import replace
 
 from pianofinger.errors import NoFingeringError
+from pianofinger.evaluator import evaluate_fingering
 from pianofinger.evaluator.params import DEFAULT_PARAMS, ModelParams
 from pianofinger.evaluator.passage import PassageEvaluator
 from pianofinger.fingering import Fingering, HandFingering, SearchStats
@@ -32,8 +33,13 @@ HELD_OVER_S = 0.05
 MIN_HOLD_S = 0.02
 #: Fewest touches in each hand for the hands to be searched in two processes.
 PARALLEL_MIN_TOUCHES = 150
+#: Powell's stopping tolerance (relative fall of G in a sweep) while the search prices the
+#: steps it tries: looser than the evaluator's ``pose_ftol``, since most of those poses
+#: are never used; the fingerings found are then costed at the evaluator's own tolerance
+#: (docs/benchmarks.md, "The search: poses to a looser tolerance").
+SEARCH_POSE_FTOL = 1e-2
 
-__all__ = ["DEFAULT_BUDGET", "PARALLEL_MIN_TOUCHES", "find_fingering", "find_hand_fingering"]
+__all__ = ["DEFAULT_BUDGET", "PARALLEL_MIN_TOUCHES", "SEARCH_POSE_FTOL", "find_fingering", "find_hand_fingering"]
 
 
 def find_fingering(
@@ -48,6 +54,7 @@ def find_fingering(
     respect_printed: bool = True,
     progress: Callable[[Hand, int, int], None] | None = None,
     jobs: int = 1,
+    search_pose_ftol: float | None = SEARCH_POSE_FTOL,
 ) -> Fingering:
     """Decide a finger for every note of ``piece``.
 
@@ -74,11 +81,15 @@ def find_fingering(
         With 2 or more, the left hand is searched in a worker process while this
         one searches the right (when both hands have at least
         :data:`PARALLEL_MIN_TOUCHES` touches; a worker takes about a second to start).
+    search_pose_ftol : float or None
+        Powell's stopping tolerance while the search prices its steps, when looser than
+        ``params.pose_ftol``; the fingerings found are costed again at ``params``' own.
+        None prices them at ``params``' tolerance throughout.
     """
     model = model or hand_model("M")
     params = params or DEFAULT_PARAMS
     options = {"alternatives": alternatives, "heuristic_weight": heuristic_weight, "budget": budget,
-               "respect_printed": respect_printed}
+               "respect_printed": respect_printed, "search_pose_ftol": search_pose_ftol}
     wanted = [hand for hand in Hand if hand in hands]
     parallel = jobs >= 2 and len(wanted) == 2 and all(len(piece.touches(h)) >= PARALLEL_MIN_TOUCHES for h in wanted)
     results = {hand: _unfingered(hand, piece.touches(hand)) for hand in Hand if hand not in hands}
@@ -139,12 +150,16 @@ def _hand_in_worker(touches, model, params, options, queue) -> HandFingering:
 
 def find_hand_fingering(touches, hand: Hand, model: HandModel, params: ModelParams, *, alternatives: int = 0,
                         heuristic_weight: float = 1.0, budget: int | None = DEFAULT_BUDGET,
-                        respect_printed: bool = True, progress=None) -> HandFingering:
-    """Finger one hand's touches.
+                        respect_printed: bool = True, progress=None,
+                        search_pose_ftol: float | None = SEARCH_POSE_FTOL) -> HandFingering:
+    """Finger one hand's touches (arguments as :func:`find_fingering`).
 
     Onset groups the hand cannot play (or cannot go on from) are left out of the
     search, fingered on their own (:mod:`pianofinger.search.fallback`) and named
-    in a warning; six or more notes at once stay unfingered.
+    in a warning; six or more notes at once stay unfingered.  When the search
+    prices its steps at a looser pose tolerance than ``params``', the fingerings it
+    finds (the best and the ``alternatives``) are evaluated again with ``params``
+    and ranked by that cost.
 
     Raises
     ------
@@ -163,13 +178,16 @@ def find_hand_fingering(touches, hand: Hand, model: HandModel, params: ModelPara
     counts = SearchCounts()
     work = [0, 0]  # pose solves and lookups over all attempts
     left_out = None  # (group left out last, the group before it)
+    priced = params
+    if search_pose_ftol is not None and search_pose_ftol > params.pose_ftol:
+        priced = replace(params, pose_ftol=search_pose_ftol)
     while True:
         kept = [played[t.index] for k, g in enumerate(groups) if k not in skipped for t in g]
         if not kept:
             fingers = _fallbacks(groups, skipped, warnings, hand, model, params, budget, respect_printed)
             return _hand_result(hand, touches, fingers, {}, 0.0, warnings, (), counts, work, began)
-        evaluator = PassageEvaluator(kept, hand, model, params)
-        problem = FingeringProblem(kept, hand, model, params, heuristic_weight, respect_printed, evaluator)
+        evaluator = PassageEvaluator(kept, hand, model, priced)
+        problem = FingeringProblem(kept, hand, model, priced, heuristic_weight, respect_printed, evaluator)
         empty = problem.unplayable_groups()
         if empty:
             for k in empty:
@@ -204,14 +222,31 @@ def find_hand_fingering(touches, hand: Hand, model: HandModel, params: ModelPara
             continue
         if progress is not None:
             progress(len(groups), len(groups))
-        best = nodes[0]
-        fingers, shares = problem.read_path(best)
-        outside = _fallbacks(groups, skipped, warnings, hand, model, params, budget, respect_printed)
-        fingers.update(outside)
-        others = tuple((_fingers_in_order(touches, {**problem.read_path(n)[0], **outside}), n.cost) for n in nodes[1:])
+        found = [(*problem.read_path(node), node.cost) for node in nodes]
         work[0] += evaluator.solves
         work[1] += evaluator.lookups
-        return _hand_result(hand, touches, fingers, shares, best.cost, warnings, others, counts, work, began)
+        if priced is not params:
+            found = _costed_again(found, kept, hand, model, params, work)
+        fingers, shares, cost = found[0]
+        outside = _fallbacks(groups, skipped, warnings, hand, model, params, budget, respect_printed)
+        fingers.update(outside)
+        others = tuple((_fingers_in_order(touches, {**other, **outside}), c) for other, _, c in found[1:])
+        return _hand_result(hand, touches, fingers, shares, cost, warnings, others, counts, work, began)
+
+
+def _costed_again(found, kept, hand, model, params, work) -> list:
+    """The search's fingerings ``(fingers by touch index, shares, cost)`` costed with
+    ``params`` and sorted by that cost; the pose solves are added to ``work``.  Should
+    ``params`` find them all unplayable (a pose the looser tolerance reached), the
+    search's own costs stand."""
+    costed = []
+    for fingers, shares, cost in found:
+        evaluation = evaluate_fingering(kept, [fingers[t.index] for t in kept], hand, model, params)
+        work[0] += evaluation.solves
+        work[1] += evaluation.lookups
+        if evaluation.feasible:
+            costed.append((fingers, dict(zip((t.index for t in kept), evaluation.shares)), evaluation.cost))
+    return sorted(costed, key=lambda candidate: candidate[2]) or found
 
 
 def _fallbacks(groups, skipped, warnings, hand, model, params, budget, respect_printed) -> dict:

@@ -11,12 +11,13 @@ from hypothesis import strategies as st
 
 from pianofinger import keyboard as kb
 from pianofinger.errors import NoFingeringError
+from pianofinger.evaluator import evaluate_fingering
 from pianofinger.evaluator.params import DEFAULT_PARAMS
 from pianofinger.evaluator.passage import PassageEvaluator
 from pianofinger.evaluator.spans import flat_pair_spans
 from pianofinger.evaluator.succession import SKIP_CLASSES, SUCCESSION_CLASSES
 from pianofinger.hand import hand_model
-from pianofinger.search import find_fingering, find_hand_fingering
+from pianofinger.search import SEARCH_POSE_FTOL, find_fingering, find_hand_fingering
 from pianofinger.search.astar import Deferred, SearchCounts, best_first
 from pianofinger.search.fallback import spread_by_pitch
 from pianofinger.search.problem import FingeringProblem
@@ -183,6 +184,21 @@ def test_k_best_are_distinct_and_ordered():
     assert costs == sorted(costs) and len(result.alternatives) == 3
     fingerings = {result.fingers} | {fingers for fingers, _ in result.alternatives}
     assert len(fingerings) == 4
+
+
+def test_the_fingering_found_is_costed_as_the_evaluator_costs_it():
+    # the search prices its steps at the looser SEARCH_POSE_FTOL (here 2.256 for this fingering),
+    # then costs what it found with the parameters' own tolerance, as evaluate_fingering does
+    touches = passage([([60], 0.2, 1.0), ([64], 0.2, 1.0), ([62, 67], 0.3, 0.5), ([65], 0.2, 1.0), ([59], 0.2, 1.0)])
+    found = find_hand_fingering(touches, Hand.RIGHT, MODEL, DEFAULT_PARAMS, alternatives=2)
+    for fingers, cost in [(found.fingers, found.cost), *found.alternatives]:
+        exact = evaluate_fingering(touches, fingers, Hand.RIGHT, MODEL, DEFAULT_PARAMS)
+        assert cost == exact.cost
+    assert found.costs == evaluate_fingering(touches, found.fingers, Hand.RIGHT, MODEL, DEFAULT_PARAMS).shares
+    assert math.isclose(sum(found.costs), found.cost)
+    loose = dataclasses.replace(DEFAULT_PARAMS, pose_ftol=SEARCH_POSE_FTOL)
+    priced = evaluate_fingering(touches, found.fingers, Hand.RIGHT, MODEL, loose).cost
+    assert not math.isclose(priced, found.cost, rel_tol=1e-3)  # the two tolerances do differ here
 
 
 def test_printed_fingers_are_kept():
