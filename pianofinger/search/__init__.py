@@ -70,7 +70,8 @@ def find_fingering(
         Also report this many next-best complete fingerings per hand.
     heuristic_weight : float
         Weight of the heuristic's estimate per touch left; 0 leaves only the prices
-        ahead, a lower bound, so that without a budget the search is exact.
+        ahead, a lower bound, so that without a budget the search is exact for the
+        costs it prices (with ``search_pose_ftol=None``, the parameters' own).
     budget : int or None
         Most nodes expanded per onset group; None for the exact search.
     respect_printed : bool
@@ -236,11 +237,11 @@ def find_hand_fingering(touches, hand: Hand, model: HandModel, params: ModelPara
 
 def _costed_again(found, kept, hand, model, params, work) -> list:
     """The search's fingerings ``(fingers by touch index, shares, cost)`` costed with
-    ``params`` and sorted by that cost; the pose solves are added to ``work``.  Should
-    ``params`` find them all unplayable (a pose the looser tolerance reached), the
-    search's own costs stand."""
+    ``params`` and sorted by that cost; the pose solves are added to ``work``.  One that
+    ``params`` finds unplayable (a pose only the looser tolerance reached) is dropped;
+    should that be all of them, the search's own costs stand."""
     costed = []
-    for fingers, shares, cost in found:
+    for fingers, _, _ in found:
         evaluation = evaluate_fingering(kept, [fingers[t.index] for t in kept], hand, model, params)
         work[0] += evaluation.solves
         work[1] += evaluation.lookups
