@@ -65,6 +65,7 @@ def annotate_file(
     report=None,
     progress=None,
     jobs: int = 1,
+    exact_costs: bool = True,
 ) -> Annotation:
     """Finger every note of a score and write the fingered score (and a JSON report).
 
@@ -75,7 +76,7 @@ def annotate_file(
     output : str or Path, optional
         Where to write; its suffix picks the writer (.musicxml/.xml/.mxl for a
         MusicXML score, .txt for PIG).  Default: :func:`default_output`.
-    hands, hand_size, params, alternatives, respect_printed, progress, jobs
+    hands, hand_size, params, alternatives, respect_printed, progress, jobs, exact_costs
         Passed to :func:`pianofinger.search.find_fingering` (``jobs`` 2 searches the
         two hands of a long piece at once).
     report : str or Path, optional
@@ -100,7 +101,7 @@ def annotate_file(
     piece = load_piece(path, format=kind, tempo=tempo, split=split)
     fingering = find_fingering(
         piece, hands=hands, model=hand_model(hand_size), params=params, alternatives=alternatives,
-        respect_printed=respect_printed, progress=progress, jobs=jobs,
+        respect_printed=respect_printed, progress=progress, jobs=jobs, exact_costs=exact_costs,
     )
     if output.suffix.lower() in MUSICXML_SUFFIXES:
         from pianofinger.writers.musicxml import annotate_musicxml

@@ -181,7 +181,9 @@ def run_estimates(todo, *, jobs: int | None = None, hand_size="M", params=None) 
     from pianofinger.batch import run_batch
 
     pieces = {output: piece for piece, _, output in todo}
-    options = {"format": "pig", "hand_size": hand_size, "params": params, "respect_printed": False}
+    # the estimates are fingers only: the search's own costs need not be worked out again
+    options = {"format": "pig", "hand_size": hand_size, "params": params, "respect_printed": False,
+               "exact_costs": False}
     for item in run_batch([(source, output) for _, source, output in todo], jobs=jobs, options=options):
         yield Estimated(pieces[item.output], item.output, item.ok, item.message, item.notes, item.seconds)
 

@@ -55,6 +55,7 @@ def find_fingering(
     progress: Callable[[Hand, int, int], None] | None = None,
     jobs: int = 1,
     search_pose_ftol: float | None = SEARCH_POSE_FTOL,
+    exact_costs: bool = True,
 ) -> Fingering:
     """Decide a finger for every note of ``piece``.
 
@@ -86,11 +87,15 @@ def find_fingering(
         Powell's stopping tolerance while the search prices its steps, when looser than
         ``params.pose_ftol``; the fingerings found are costed again at ``params``' own.
         None prices them at ``params``' tolerance throughout.
+    exact_costs : bool
+        Cost the fingerings found again at ``params``' tolerance (and rank the
+        alternatives by it).  False keeps the search's own costs, for callers that
+        use only the fingers (``pianofinger benchmark``): about a sixth less time.
     """
     model = model or hand_model("M")
     params = params or DEFAULT_PARAMS
     options = {"alternatives": alternatives, "heuristic_weight": heuristic_weight, "budget": budget,
-               "respect_printed": respect_printed, "search_pose_ftol": search_pose_ftol}
+               "respect_printed": respect_printed, "search_pose_ftol": search_pose_ftol, "exact_costs": exact_costs}
     wanted = [hand for hand in Hand if hand in hands]
     parallel = jobs >= 2 and len(wanted) == 2 and all(len(piece.touches(h)) >= PARALLEL_MIN_TOUCHES for h in wanted)
     results = {hand: _unfingered(hand, piece.touches(hand)) for hand in Hand if hand not in hands}
@@ -152,7 +157,7 @@ def _hand_in_worker(touches, model, params, options, queue) -> HandFingering:
 def find_hand_fingering(touches, hand: Hand, model: HandModel, params: ModelParams, *, alternatives: int = 0,
                         heuristic_weight: float = 1.0, budget: int | None = DEFAULT_BUDGET,
                         respect_printed: bool = True, progress=None,
-                        search_pose_ftol: float | None = SEARCH_POSE_FTOL) -> HandFingering:
+                        search_pose_ftol: float | None = SEARCH_POSE_FTOL, exact_costs: bool = True) -> HandFingering:
     """Finger one hand's touches (arguments as :func:`find_fingering`).
 
     Onset groups the hand cannot play (or cannot go on from) are left out of the
@@ -160,7 +165,7 @@ def find_hand_fingering(touches, hand: Hand, model: HandModel, params: ModelPara
     in a warning; six or more notes at once stay unfingered.  When the search
     prices its steps at a looser pose tolerance than ``params``', the fingerings it
     finds (the best and the ``alternatives``) are evaluated again with ``params``
-    and ranked by that cost.
+    and ranked by that cost, unless ``exact_costs`` is false.
 
     Raises
     ------
@@ -226,7 +231,7 @@ def find_hand_fingering(touches, hand: Hand, model: HandModel, params: ModelPara
         found = [(*problem.read_path(node), node.cost) for node in nodes]
         work[0] += evaluator.solves
         work[1] += evaluator.lookups
-        if priced is not params:
+        if priced is not params and exact_costs:
             found = _costed_again(found, kept, hand, model, params, work)
         fingers, shares, cost = found[0]
         outside = _fallbacks(groups, skipped, warnings, hand, model, params, budget, respect_printed)

@@ -201,6 +201,18 @@ def test_the_fingering_found_is_costed_as_the_evaluator_costs_it():
     assert not math.isclose(priced, found.cost, rel_tol=1e-3)  # the two tolerances do differ here
 
 
+def test_without_exact_costs_the_search_keeps_its_own():
+    touches = passage([([60], 0.2, 1.0), ([64], 0.2, 1.0), ([62, 67], 0.3, 0.5), ([65], 0.2, 1.0), ([59], 0.2, 1.0)])
+    exact = find_hand_fingering(touches, Hand.RIGHT, MODEL, DEFAULT_PARAMS)
+    rough = find_hand_fingering(touches, Hand.RIGHT, MODEL, DEFAULT_PARAMS, exact_costs=False)
+    assert rough.fingers == exact.fingers  # one fingering found: costing it again changes no finger
+    loose = dataclasses.replace(DEFAULT_PARAMS, pose_ftol=SEARCH_POSE_FTOL)
+    assert math.isclose(rough.cost, evaluate_fingering(touches, rough.fingers, Hand.RIGHT, MODEL, loose).cost,
+                        rel_tol=1e-12)
+    assert rough.cost != exact.cost
+    assert rough.stats.pose_lookups < exact.stats.pose_lookups
+
+
 def test_printed_fingers_are_kept():
     touches = passage([([60], 0.3, 1.0), ([62], 0.3, 1.0), ([64], 0.3, 1.0), ([65], 0.3, 1.0)])
     touches = check_touches([t if t.pitch != 64 else Touch(0, 64, t.start, t.end, 0.6, 1.0, Hand.RIGHT, finger=1)
