@@ -173,7 +173,7 @@ def searched_contrasts(path: Path, hand_size, search_params: ModelParams, params
 
     piece = load_piece(path)
     model = hand_model(hand_size)
-    found = find_fingering(piece, model=model, params=search_params, respect_printed=False)
+    found = find_fingering(piece, model=model, params=search_params, respect_printed=False, exact_costs=False)
     contrasts = []
     for hand in Hand:
         touches = piece.touches(hand)
