@@ -90,7 +90,7 @@ def find_fingering(
     exact_costs : bool
         Cost the fingerings found again at ``params``' tolerance (and rank the
         alternatives by it).  False keeps the search's own costs, for callers that
-        use only the fingers (``pianofinger benchmark``): about a sixth less time.
+        use only the fingers (``pianofinger benchmark``): 10-20 % less time.
     """
     model = model or hand_model("M")
     params = params or DEFAULT_PARAMS
