@@ -30,7 +30,7 @@ def test_one_shared_cache_per_hand_model_and_parameters():
 def test_the_search_s_cache_and_the_evaluator_s_are_kept_side_by_side():
     reset_shared_pose_cache()
     exact = shared_pose_cache(hand_model("M"), DEFAULT_PARAMS)
-    exact.put(("shape",), "pose")
+    exact.put(("shape",), "pose")  # a cache with poses in it, kept by identity, not rebuilt
     looser = shared_pose_cache(hand_model("M"), replace(DEFAULT_PARAMS, pose_ftol=1e-2))
     assert looser is not exact
     assert shared_pose_cache(hand_model("M"), DEFAULT_PARAMS) is exact  # not dropped for the other one

@@ -186,28 +186,35 @@ def test_k_best_are_distinct_and_ordered():
     assert len(fingerings) == 4
 
 
+#: The parameters with the search's looser pose tolerance throughout.
+LOOSE = dataclasses.replace(DEFAULT_PARAMS, pose_ftol=SEARCH_POSE_FTOL)
+
+
+def steps_and_a_chord():
+    """Single notes around a two-note chord, whose poses the two tolerances solve differently."""
+    return passage([([60], 0.2, 1.0), ([64], 0.2, 1.0), ([62, 67], 0.3, 0.5), ([65], 0.2, 1.0), ([59], 0.2, 1.0)])
+
+
 def test_the_fingering_found_is_costed_as_the_evaluator_costs_it():
-    # the search prices its steps at the looser SEARCH_POSE_FTOL (here 2.256 for this fingering),
-    # then costs what it found with the parameters' own tolerance, as evaluate_fingering does
-    touches = passage([([60], 0.2, 1.0), ([64], 0.2, 1.0), ([62, 67], 0.3, 0.5), ([65], 0.2, 1.0), ([59], 0.2, 1.0)])
+    # the search prices its steps at the looser SEARCH_POSE_FTOL, then costs what it found with
+    # the parameters' own tolerance, as evaluate_fingering does
+    touches = steps_and_a_chord()
     found = find_hand_fingering(touches, Hand.RIGHT, MODEL, DEFAULT_PARAMS, alternatives=2)
     for fingers, cost in [(found.fingers, found.cost), *found.alternatives]:
         exact = evaluate_fingering(touches, fingers, Hand.RIGHT, MODEL, DEFAULT_PARAMS)
         assert cost == exact.cost
     assert found.costs == evaluate_fingering(touches, found.fingers, Hand.RIGHT, MODEL, DEFAULT_PARAMS).shares
     assert math.isclose(sum(found.costs), found.cost)
-    loose = dataclasses.replace(DEFAULT_PARAMS, pose_ftol=SEARCH_POSE_FTOL)
-    priced = evaluate_fingering(touches, found.fingers, Hand.RIGHT, MODEL, loose).cost
+    priced = evaluate_fingering(touches, found.fingers, Hand.RIGHT, MODEL, LOOSE).cost
     assert not math.isclose(priced, found.cost, rel_tol=1e-3)  # the two tolerances do differ here
 
 
 def test_without_exact_costs_the_search_keeps_its_own():
-    touches = passage([([60], 0.2, 1.0), ([64], 0.2, 1.0), ([62, 67], 0.3, 0.5), ([65], 0.2, 1.0), ([59], 0.2, 1.0)])
+    touches = steps_and_a_chord()
     exact = find_hand_fingering(touches, Hand.RIGHT, MODEL, DEFAULT_PARAMS)
     rough = find_hand_fingering(touches, Hand.RIGHT, MODEL, DEFAULT_PARAMS, exact_costs=False)
     assert rough.fingers == exact.fingers  # one fingering found: costing it again changes no finger
-    loose = dataclasses.replace(DEFAULT_PARAMS, pose_ftol=SEARCH_POSE_FTOL)
-    assert math.isclose(rough.cost, evaluate_fingering(touches, rough.fingers, Hand.RIGHT, MODEL, loose).cost,
+    assert math.isclose(rough.cost, evaluate_fingering(touches, rough.fingers, Hand.RIGHT, MODEL, LOOSE).cost,
                         rel_tol=1e-12)
     assert rough.cost != exact.cost
     assert rough.stats.pose_lookups < exact.stats.pose_lookups
