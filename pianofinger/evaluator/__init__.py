@@ -77,6 +77,7 @@ def evaluate_fingering(
     model: HandModel | None = None,
     params: ModelParams | None = None,
     motion_fps: float | None = None,
+    looser: ModelParams | None = None,
 ) -> Evaluation:
     """Simulate one hand playing ``touches`` with ``fingers`` and integrate its discomfort.
 
@@ -93,6 +94,9 @@ def evaluate_fingering(
     params : ModelParams, optional
     motion_fps : float, optional
         If given, also sample the Motion at this frame rate.
+    looser : ModelParams, optional
+        ``params`` with a looser ``pose_ftol`` whose poses were solved first (as the
+        search's are): their Powell runs are continued, not begun again; same result.
 
     Raises
     ------
@@ -108,7 +112,7 @@ def evaluate_fingering(
     if not touches:
         return Evaluation(0.0, True, None, dict.fromkeys(TERM_NAMES, 0.0))
     hand = hand or touches[0].hand
-    evaluator = PassageEvaluator(touches, hand, model or hand_model("M"), params or DEFAULT_PARAMS)
+    evaluator = PassageEvaluator(touches, hand, model or hand_model("M"), params or DEFAULT_PARAMS, looser=looser)
     finger_of = {t.index: f for t, f in zip(touches, fingers)}
     state = evaluator.start()
     total = np.zeros(len(TERM_NAMES))

@@ -23,7 +23,7 @@ model.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -192,9 +192,14 @@ class PassageEvaluator:
     cache : PoseCache, optional
         Pose solutions to share between evaluators of the same model and
         parameters (either hand); by default the process's shared cache.
+    looser : ModelParams, optional
+        ``params`` with a looser ``pose_ftol``, whose poses (the process's shared
+        cache of them) were solved first: a shape solved there is solved here by
+        continuing those Powell runs, which gives the same poses for fewer evaluations.
     """
 
-    def __init__(self, touches, hand: Hand, model: HandModel, params: ModelParams, cache: PoseCache | None = None):
+    def __init__(self, touches, hand: Hand, model: HandModel, params: ModelParams, cache: PoseCache | None = None,
+                 looser: ModelParams | None = None):
         self.hand = hand
         self.mirrored = hand is Hand.LEFT
         self.params = params
@@ -204,6 +209,11 @@ class PassageEvaluator:
         self.groups: list[tuple[Touch, ...]] = group_members(touches)
         self.onsets = [group[0].start for group in self.groups]
         self.cache = shared_pose_cache(model, params) if cache is None else cache
+        self.looser_cache = None
+        if looser is not None:
+            if looser.pose_ftol < params.pose_ftol or replace(looser, pose_ftol=params.pose_ftol) != params:
+                raise ValueError("looser must be these parameters with a looser pose_ftol")
+            self.looser_cache = shared_pose_cache(model, looser)
         self.succession_prices = np.array([params.succession_prices.get(name, 0.0) for name in SUCCESSION_CLASSES])
         self.chord_prices = np.array([params.chord_prices.get(name, 0.0) for name in CHORD_CLASSES])
         self.skip_prices = np.array([params.skip_prices.get(name, 0.0) for name in SKIP_CLASSES])
@@ -228,7 +238,9 @@ class PassageEvaluator:
         self.lookups += 1
         solution = self.cache.get(config.shape)
         if solution is None:
-            solution = self.solver.solve(config.shape_targets, config.nonidle, config.touching, config.hard)
+            earlier = self.looser_cache.get(config.shape) if self.looser_cache is not None else None
+            solution = self.solver.solve(config.shape_targets, config.nonidle, config.touching, config.hard,
+                                         resume=earlier.runs if earlier is not None else None)
             self.cache.put(config.shape, solution)
             self.solves += 1
         return solution

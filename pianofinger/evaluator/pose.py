@@ -14,7 +14,7 @@ mirrored keyboard (see :mod:`pianofinger.evaluator.passage`).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -23,7 +23,7 @@ from pianofinger.evaluator.costs import COST_TERMS, default_weights
 from pianofinger.evaluator.kinematics import digit_pose, hand_points
 from pianofinger.evaluator.objective import MEMO_SIZE, N_VARIABLES, expand, pose_terms
 from pianofinger.evaluator.params import ModelParams
-from pianofinger.evaluator.powell import minimize_powell
+from pianofinger.evaluator.powell import powell_continue, powell_start
 from pianofinger.hand import HandModel
 
 
@@ -53,6 +53,10 @@ class PoseSolution:
         Cost evaluations used.
     variables : ndarray, shape (12,)
         All unknowns at the optimum (to warm-start the next instant).
+    runs : dict
+        The end state of every Powell run the solve made, by its start (the bytes of
+        the free unknowns there): what a solve of the same shape to a tighter
+        tolerance continues (:meth:`PoseSolver.solve`).
     """
 
     wrist: np.ndarray
@@ -65,6 +69,7 @@ class PoseSolution:
     converged: bool
     evaluations: int
     variables: np.ndarray
+    runs: dict = field(default_factory=dict)
 
 
 #: Shares of the fitted azimuth (:meth:`PoseSolver.fitted_azimuth`) by which the hand is turned
@@ -191,7 +196,8 @@ class PoseSolver:
             np.zeros(MEMO_SIZE),
         )
 
-    def solve(self, targets, nonidle, touching, hard, start=None, start_postures=None, anchor_rate=0.0) -> PoseSolution:
+    def solve(self, targets, nonidle, touching, hard, start=None, start_postures=None, anchor_rate=0.0,
+              resume: dict | None = None) -> PoseSolution:
         """Minimise G for fingertip ``targets`` (5, 3) of the ``nonidle`` digits.
 
         ``touching`` marks digits in a touch state (push, sound-generate, pull),
@@ -211,22 +217,30 @@ class PoseSolver:
         the solve is repeated from the hand placed by the fingers on them,
         level and turned by each of :data:`RESTART_AZIMUTHS`, and the best
         result kept.
+
+        ``resume`` is the :attr:`PoseSolution.runs` of a solve of the same targets and
+        masks with the same model and parameters but a looser ``pose_ftol``: each of
+        its runs that this solve makes again is continued from where it stopped, which
+        gives exactly the pose a solve from scratch gives, for fewer evaluations.
         """
         targets = np.ascontiguousarray(targets, dtype=float)
         nonidle = np.asarray(nonidle, dtype=np.bool_)
         touching = np.asarray(touching, dtype=np.bool_)
         hard = np.asarray(hard, dtype=np.bool_)
+        runs = {}
         if start is not None:
             start = np.array(start, dtype=float)
-            return self._solve_from(start, targets, nonidle, touching, hard, start_postures, start[:6], anchor_rate)
+            solution = self._solve_from(start, targets, nonidle, touching, hard, start_postures, start[:6],
+                                        anchor_rate, resume, runs)
+            return replace(solution, runs=runs)
         tolerance = self.params.reach_tolerance
         guess = self.start_guess(targets, nonidle)
-        best = self._solve_from(guess, targets, nonidle, touching, hard, None)
+        best = self._solve_from(guess, targets, nonidle, touching, hard, None, resume=resume, runs=runs)
         if best.residual <= tolerance < best.residuals[nonidle].max(initial=0.0):  # a flying tip off its path
             fitted = self.fitted_azimuth(targets, nonidle)
             for share in FITTED_TURNS if fitted != 0.0 else ():  # unturned, they would be the level start
                 candidate = self._solve_from(self.start_guess(targets, nonidle, share * fitted), targets, nonidle,
-                                             touching, hard, None)
+                                             touching, hard, None, resume=resume, runs=runs)
                 if candidate.residual <= tolerance and candidate.cost < best.cost:
                     best = candidate
         # if the keys are not reached, place the hand by the fingers that must be on them
@@ -236,10 +250,10 @@ class PoseSolver:
             if best.residual <= tolerance:
                 break
             turned = self.start_guess(targets, anchored, azimuth)
-            candidate = self._solve_from(turned, targets, nonidle, touching, hard, None)
+            candidate = self._solve_from(turned, targets, nonidle, touching, hard, None, resume=resume, runs=runs)
             if (candidate.residual, candidate.cost) < (best.residual, best.cost):
                 best = candidate
-        return best
+        return replace(best, runs=runs)
 
     def reduced_problem(self, full, targets, nonidle, touching, hard, start_postures=None, anchor=None,
                         anchor_rate=0.0):
@@ -264,13 +278,21 @@ class PoseSolver:
         args = self._args(full, free, nonidle, touching, hard, targets, q_start, anchor, anchor_rate)
         return args, full[free], lower[free], upper[free], _SCALES[free]
 
-    def _solve_from(self, full, targets, nonidle, touching, hard, start_postures, anchor=None, anchor_rate=0.0):
+    def _solve_from(self, full, targets, nonidle, touching, hard, start_postures, anchor=None, anchor_rate=0.0,
+                    resume=None, runs=None):
+        """One Powell run from the full unknowns ``full``, continued from its state in ``resume``
+        if that holds one; its end state is stored in ``runs``."""
         args, x0, lower, upper, scales = self.reduced_problem(
             full, targets, nonidle, touching, hard, start_postures, anchor, anchor_rate
         )
-        x, _, converged, nfev = minimize_powell(
-            args, x0, lower, upper, scales, self.params.pose_ftol, self.params.pose_max_iterations
-        )
+        key = x0.tobytes()
+        state = resume.get(key) if resume else None
+        if state is None:
+            state = powell_start(args, x0, lower, upper, scales)
+        state = powell_continue(args, state, lower, upper, self.params.pose_ftol, self.params.pose_max_iterations)
+        if runs is not None:
+            runs[key] = state
+        x, converged, nfev = state[0], state[2], state[3]
         full, free = args[0], args[1]
         z = expand(x, full, free)
         terms, postures, residuals, points = pose_terms(z, args)

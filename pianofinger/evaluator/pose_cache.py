@@ -14,9 +14,9 @@ from pianofinger.evaluator.params import ModelParams
 from pianofinger.evaluator.pose import PoseSolution
 from pianofinger.hand import HandModel
 
-#: Most solutions one cache keeps: about 3 kB each (measured on a search of k545), so about
-#: 300 MB at the limit, and twice that for the two a process keeps (:data:`SHARED_CACHES`);
-#: a search of Maple Leaf Rag fills about 6,000.
+#: Most solutions one cache keeps: about 3-4 kB each with the end states of their Powell runs
+#: (pickled, on a search of k545), so about 400 MB at the limit, and twice that for the two a
+#: process keeps (:data:`SHARED_CACHES`); a search of Maple Leaf Rag fills about 6,000.
 DEFAULT_LIMIT = 100_000
 
 

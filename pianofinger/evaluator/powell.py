@@ -173,16 +173,68 @@ def minimize_powell(args, x0, lower, upper, scales, ftol, max_iterations):
     nfev : int
         Cost evaluations used.
     """
+    state = powell_start(args, x0, lower, upper, scales)
+    state = powell_continue(args, state, lower, upper, ftol, max_iterations)
+    return state[0], state[1], state[2], state[3]
+
+
+@numba.njit(cache=True)
+def powell_start(args, x0, lower, upper, scales):
+    """The state of a Powell run from ``x0`` before its first sweep (see :func:`powell_continue`)."""
     n = x0.size
     x = np.minimum(np.maximum(x0.copy(), lower), upper)
     fx = pose_objective(x, args)
-    nfev = 1
     directions = np.zeros((n, n))
     for i in range(n):
         directions[i, i] = scales[i]
     steps = np.full(n + 1, FIRST_STEP)  # first bracketing step along each direction
+    return x, fx, False, 1, directions, steps, x.copy(), fx, 0.0, 0, 0, False
+
+
+@numba.njit(cache=True)
+def powell_continue(args, state, lower, upper, ftol, max_iterations):
+    """Run Powell's method on from ``state`` until a sweep lowers the cost by less than ``ftol``
+    relatively, or ``max_iterations`` sweeps in all.
+
+    A state is ``(x, fx, converged, nfev, directions, steps, x_start, f_start,
+    biggest_drop, biggest, sweeps, swept)``: the point and its cost, whether
+    the run stopped on the tolerance, the evaluations so far, the direction set
+    and each direction's next first bracketing step, the point and cost before
+    the last sweep with its largest fall and the direction that gave it, the
+    sweeps done, and whether the last sweep still awaits its stop test.  A run
+    that stopped on a looser ``ftol`` continued to a tighter one makes exactly
+    the moves, and ends with exactly the result, of a run to the tighter one
+    from the start: the tolerance only moves the stop test.
+    """
+    x, fx, _, nfev, directions, steps, x_start, f_start, biggest_drop, biggest, sweeps, swept = state
+    directions = directions.copy()
+    steps = steps.copy()
+    n = x.size
     converged = False
-    for _ in range(max_iterations):
+    while True:
+        if swept:
+            if 2.0 * (f_start - fx) <= ftol * (abs(f_start) + abs(fx)) + 1e-12:
+                converged = True
+                break
+            swept = False
+            moved = x - x_start
+            extrapolated = np.minimum(np.maximum(x + moved, lower), upper)
+            f_extra = pose_objective(extrapolated, args)
+            nfev += 1
+            if f_extra < f_start:
+                test = 2.0 * (f_start - 2.0 * fx + f_extra) * (f_start - fx - biggest_drop) ** 2
+                test -= biggest_drop * (f_start - f_extra) ** 2
+                if test < 0.0:
+                    t, f_new, k = _line_minimum(args, x, fx, moved, lower, upper, LINE_XTOL, FIRST_STEP)
+                    nfev += k
+                    x = _along(x, moved, t, lower, upper)
+                    fx = f_new
+                    directions[biggest] = directions[n - 1]
+                    steps[biggest] = steps[n - 1]
+                    directions[n - 1] = moved
+                    steps[n - 1] = _next_step(t)
+        if sweeps >= max_iterations:
+            break
         f_start = fx
         x_start = x.copy()
         biggest_drop = 0.0
@@ -196,26 +248,9 @@ def minimize_powell(args, x0, lower, upper, scales, ftol, max_iterations):
                 biggest_drop = fx - f_new
                 biggest = i
             fx = f_new
-        if 2.0 * (f_start - fx) <= ftol * (abs(f_start) + abs(fx)) + 1e-12:
-            converged = True
-            break
-        moved = x - x_start
-        extrapolated = np.minimum(np.maximum(x + moved, lower), upper)
-        f_extra = pose_objective(extrapolated, args)
-        nfev += 1
-        if f_extra < f_start:
-            test = 2.0 * (f_start - 2.0 * fx + f_extra) * (f_start - fx - biggest_drop) ** 2
-            test -= biggest_drop * (f_start - f_extra) ** 2
-            if test < 0.0:
-                t, f_new, k = _line_minimum(args, x, fx, moved, lower, upper, LINE_XTOL, FIRST_STEP)
-                nfev += k
-                x = _along(x, moved, t, lower, upper)
-                fx = f_new
-                directions[biggest] = directions[n - 1]
-                steps[biggest] = steps[n - 1]
-                directions[n - 1] = moved
-                steps[n - 1] = _next_step(t)
-    return x, fx, converged, nfev
+        sweeps += 1
+        swept = True
+    return x, fx, converged, nfev, directions, steps, x_start, f_start, biggest_drop, biggest, sweeps, swept
 
 
 def compiled_on_disk() -> bool:

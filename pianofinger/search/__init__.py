@@ -232,7 +232,7 @@ def find_hand_fingering(touches, hand: Hand, model: HandModel, params: ModelPara
         work[0] += evaluator.solves
         work[1] += evaluator.lookups
         if priced is not params and exact_costs:
-            found = _costed_again(found, kept, hand, model, params, work)
+            found = _costed_again(found, kept, hand, model, params, priced, work)
         fingers, shares, cost = found[0]
         outside = _fallbacks(groups, skipped, warnings, hand, model, params, budget, respect_printed)
         fingers.update(outside)
@@ -240,14 +240,15 @@ def find_hand_fingering(touches, hand: Hand, model: HandModel, params: ModelPara
         return _hand_result(hand, touches, fingers, shares, cost, warnings, others, counts, work, began)
 
 
-def _costed_again(found, kept, hand, model, params, work) -> list:
+def _costed_again(found, kept, hand, model, params, priced, work) -> list:
     """The search's fingerings ``(fingers by touch index, shares, cost)`` costed with
-    ``params`` and sorted by that cost; the pose solves are added to ``work``.  One that
+    ``params`` and sorted by that cost, continuing the Powell runs of the search's poses
+    (at ``priced``); the pose solves are added to ``work``.  One that
     ``params`` finds unplayable (a pose only the looser tolerance reached) is dropped;
     should that be all of them, the search's own costs stand."""
     costed = []
     for fingers, _, _ in found:
-        evaluation = evaluate_fingering(kept, [fingers[t.index] for t in kept], hand, model, params)
+        evaluation = evaluate_fingering(kept, [fingers[t.index] for t in kept], hand, model, params, looser=priced)
         work[0] += evaluation.solves
         work[1] += evaluation.lookups
         if evaluation.feasible:

@@ -18,6 +18,7 @@ from pianofinger.evaluator import (
     evaluate_fingering,
     fingers_from_groups,
 )
+from pianofinger.evaluator.pose_cache import reset_shared_pose_cache
 from pianofinger.hand import flat_span, hand_model
 from pianofinger.touches import Hand, Touch, check_touches
 
@@ -190,6 +191,27 @@ def test_evaluation_does_not_depend_on_what_ran_before():
     before = evaluate_fingering(touches, [1, 2, 3, 5]).cost
     evaluate_fingering(line([53, 61, 70, 80]), [1, 2, 4, 5])
     assert evaluate_fingering(touches, [1, 2, 3, 5]).cost == before
+
+
+def test_continuing_the_poses_of_a_looser_tolerance_changes_nothing():
+    # costing a fingering whose poses a looser solve (the search's) began gives the costs of a
+    # solve from scratch
+    touches = line(C_MAJOR + C_MAJOR[-2::-1])
+    fs = fingers("123123454321321")
+    looser = dataclasses.replace(DEFAULT_PARAMS, pose_ftol=1e-2)
+    reset_shared_pose_cache()
+    evaluate_fingering(touches, fs, params=looser)
+    continued = evaluate_fingering(touches, fs, looser=looser)
+    assert continued.solves > 0
+    reset_shared_pose_cache()
+    fresh = evaluate_fingering(touches, fs)
+    assert (continued.cost, continued.terms, continued.shares) == (fresh.cost, fresh.terms, fresh.shares)
+
+
+@pytest.mark.parametrize("change", [{"tip_speed": 0.5}, {"pose_ftol": 1e-4}])
+def test_looser_parameters_must_differ_only_by_a_looser_pose_tolerance(change):
+    with pytest.raises(ValueError, match="looser"):
+        evaluate_fingering(line([60, 62]), [1, 2], looser=dataclasses.replace(DEFAULT_PARAMS, **change))
 
 
 @pytest.mark.xfail(

@@ -2,11 +2,14 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 from pianofinger.evaluator.objective import pose_terms
 from pianofinger.evaluator.params import DEFAULT_PARAMS
 from pianofinger.evaluator.passage import PassageEvaluator, PendingStep, configuration_at
+from pianofinger.evaluator.pose import PoseSolver
 from pianofinger.hand import hand_model
 from pianofinger.touches import Hand, Touch, check_touches
 
@@ -84,3 +87,20 @@ def test_the_thumb_passing_under_the_middle_finger_is_solved_from_half_the_fitte
         solved = solver.solve(c.shape_targets, c.nonidle, c.touching, c.hard)
         assert solved.cost < 0.9 * full.cost
         assert abs(solved.wrist[3]) < abs(full.wrist[3]) - 0.1
+
+
+def test_a_solve_continuing_a_looser_one_gives_the_same_pose():
+    # the search solves its poses to a looser tolerance; costing what it found continues those runs
+    solver, configs = thumb_under_configurations()
+    looser = PoseSolver(hand_model("M"), replace(DEFAULT_PARAMS, pose_ftol=1e-2))
+    with_extra_starts = 0
+    for c in configs:
+        rough = looser.solve(c.shape_targets, c.nonidle, c.touching, c.hard)
+        continued = solver.solve(c.shape_targets, c.nonidle, c.touching, c.hard, resume=rough.runs)
+        fresh = solver.solve(c.shape_targets, c.nonidle, c.touching, c.hard)
+        np.testing.assert_array_equal(continued.variables, fresh.variables)
+        np.testing.assert_array_equal(continued.terms, fresh.terms)
+        assert (continued.cost, continued.evaluations) == (fresh.cost, fresh.evaluations)
+        assert set(continued.runs) == set(fresh.runs) and set(rough.runs) & set(continued.runs)
+        with_extra_starts += len(rough.runs) > 1
+    assert with_extra_starts >= 1  # some solve tried more than the level start

@@ -13,7 +13,7 @@ from scipy.optimize import minimize
 from pianofinger.evaluator.objective import pose_objective
 from pianofinger.evaluator.params import DEFAULT_PARAMS
 from pianofinger.evaluator.pose import PoseSolver
-from pianofinger.evaluator.powell import minimize_powell
+from pianofinger.evaluator.powell import minimize_powell, powell_continue, powell_start
 from pianofinger.evaluator.states import contact_point
 from pianofinger.hand import hand_model
 
@@ -146,3 +146,29 @@ def test_the_remembered_inverse_kinematics_gives_the_same_cost(case, idle, wrist
     remembered = pose_objective(other, args)
     fresh_args, *_ = problem(*CASES[case])
     assert remembered == pose_objective(other, fresh_args)
+
+
+@settings(max_examples=40, deadline=None)
+@given(case=st.sampled_from(sorted(CASES)), loose=st.sampled_from([3e-2, 1e-2, 3e-3]),
+       nudge=st.lists(st.floats(-0.05, 0.05), min_size=12, max_size=12))
+def test_a_run_continued_to_a_tighter_tolerance_equals_one_run_to_it(case, loose, nudge):
+    # the tolerance only moves the stop test: continuing the looser run repeats nothing and ends
+    # exactly where the tighter run from the start ends, evaluation for evaluation
+    args, x0, lower, upper, scales = problem(*CASES[case])
+    start = np.clip(x0 + np.array(nudge)[:x0.size] * (upper - lower), lower, upper)
+    tight, iterations = DEFAULT_PARAMS.pose_ftol, DEFAULT_PARAMS.pose_max_iterations
+    stopped = powell_continue(args, powell_start(args, start, lower, upper, scales), lower, upper, loose, iterations)
+    continued = powell_continue(args, stopped, lower, upper, tight, iterations)
+    x, fx, converged, nfev = minimize_powell(args, start, lower, upper, scales, tight, iterations)
+    np.testing.assert_array_equal(continued[0], x)
+    assert (continued[1], continued[2], continued[3]) == (fx, converged, nfev)
+    assert stopped[3] <= nfev
+
+
+def test_a_run_stopped_by_its_sweep_limit_goes_no_further():
+    args, x0, lower, upper, scales = problem({1: 60, 3: 64, 5: 67})
+    stopped = powell_continue(args, powell_start(args, x0, lower, upper, scales), lower, upper, 1e-9, 2)
+    assert not stopped[2]
+    again = powell_continue(args, stopped, lower, upper, 1e-9, 2)
+    np.testing.assert_array_equal(again[0], stopped[0])
+    assert again[3] == stopped[3]

@@ -14,6 +14,7 @@ from pianofinger.errors import NoFingeringError
 from pianofinger.evaluator import evaluate_fingering
 from pianofinger.evaluator.params import DEFAULT_PARAMS
 from pianofinger.evaluator.passage import PassageEvaluator
+from pianofinger.evaluator.pose_cache import reset_shared_pose_cache
 from pianofinger.evaluator.spans import flat_pair_spans
 from pianofinger.evaluator.succession import SKIP_CLASSES, SUCCESSION_CLASSES
 from pianofinger.hand import hand_model
@@ -198,8 +199,11 @@ def steps_and_a_chord():
 def test_the_fingering_found_is_costed_as_the_evaluator_costs_it():
     # the search prices its steps at the looser SEARCH_POSE_FTOL, then costs what it found with
     # the parameters' own tolerance, as evaluate_fingering does
+    # (continuing the search's Powell runs: the poses are those of a solve from scratch, which
+    # the evaluator makes here with the process's caches emptied)
     touches = steps_and_a_chord()
     found = find_hand_fingering(touches, Hand.RIGHT, MODEL, DEFAULT_PARAMS, alternatives=2)
+    reset_shared_pose_cache()
     for fingers, cost in [(found.fingers, found.cost), *found.alternatives]:
         exact = evaluate_fingering(touches, fingers, Hand.RIGHT, MODEL, DEFAULT_PARAMS)
         assert cost == exact.cost
