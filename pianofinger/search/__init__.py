@@ -197,7 +197,7 @@ def find_hand_fingering(touches, hand: Hand, model: HandModel, params: ModelPara
         empty = problem.unplayable_groups()
         if empty:
             for k in empty:
-                skipped[_original_group(groups, problem.groups[k])] = "wider than the hand can span"
+                skipped[_original_group(groups, problem.groups[k])] = problem.unplayable_reason(k)
             continue
         try:
             report = (lambda depth: progress(min(depth, len(groups)), len(groups))) if progress else None

@@ -6,9 +6,12 @@ get fingers, chosen outside the search: the group alone, searched for the
 user's hand (a group the hand can play but not go on from), then for the
 large hand (many pianists span a ninth or a tenth, which the medium hand
 cannot); if neither can play it, the fingers spread over the chord by pitch
-(:func:`spread_by_pitch`), keeping the fingers printed in the score.  Six or
-more notes at once in one hand stay unfingered (no hand plays them), and so
-does a group whose printed fingers no spread by pitch can keep.
+(:func:`spread_by_pitch`), keeping the fingers printed in the score.  A group
+whose every note has a printed finger that no spread by pitch can keep (a
+thumb on two keys, fingers crossed within a chord) keeps the printed fingers:
+the editor knows a hand that the model's does not.  Six or more notes at once
+in one hand stay unfingered (no hand plays them), and so does a group whose
+printed fingers, on some of its notes, no spread by pitch can keep.
 """
 
 from __future__ import annotations
@@ -32,15 +35,20 @@ LARGE_HAND = "L"
 ON_ITS_OWN = "fingered on its own"
 FOR_A_LARGE_HAND = "fingered for a large hand"
 BY_PITCH = "fingered by pitch order"
+AS_PRINTED = "kept as printed"
 
 
 def fallback_fingers(group, hand: Hand, model: HandModel, params: ModelParams, budget: int | None,
                      respect_printed: bool) -> tuple[tuple[int, ...], str] | None:
     """Fingers for the touches of ``group`` (low to high pitch) and how they were chosen
-    (:data:`ON_ITS_OWN`, :data:`FOR_A_LARGE_HAND` or :data:`BY_PITCH`), or None for more
-    than five notes or printed fingers no spread by pitch keeps (the score's fingers stay)."""
+    (:data:`ON_ITS_OWN`, :data:`FOR_A_LARGE_HAND`, :data:`BY_PITCH`), or the printed fingers
+    (:data:`AS_PRINTED`) when every note has one and nothing else keeps them; None when
+    neither: more than five notes, or printed fingers on some notes that no spread by pitch
+    keeps (the score's fingers stay)."""
+    printed = tuple(t.finger if respect_printed else None for t in group)
+    as_printed = (printed, AS_PRINTED) if all(f is not None for f in printed) else None
     if len(group) > 5:
-        return None
+        return as_printed
     fingers = _searched_alone(group, hand, model, params, budget, respect_printed)
     if fingers is not None:
         return fingers, ON_ITS_OWN
@@ -50,9 +58,10 @@ def fallback_fingers(group, hand: Hand, model: HandModel, params: ModelParams, b
         fingers = _searched_alone(group, hand, large, params, budget, respect_printed, PoseCache())
         if fingers is not None:
             return fingers, FOR_A_LARGE_HAND
-    printed = tuple(t.finger if respect_printed else None for t in group)
     fingers = spread_by_pitch([t.pitch for t in group], hand, printed)
-    return None if fingers is None else (fingers, BY_PITCH)
+    if fingers is not None:
+        return fingers, BY_PITCH
+    return as_printed  # an editor's fingers the model cannot play (a thumb on two keys), or None
 
 
 @functools.cache

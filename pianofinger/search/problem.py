@@ -136,6 +136,22 @@ class FingeringProblem:
         """Indices of the onset groups no fingering in pitch order lets the hand span."""
         return [k for k, options in enumerate(self._actions) if not options]
 
+    def unplayable_reason(self, k: int) -> str:
+        """Why onset group ``k`` (one of :meth:`unplayable_groups`) has no fingering to try:
+        too wide for the hand, or printed fingers that rule out every one it can span."""
+        group = self.groups[k]
+        printed = [t.finger for t in group if t.finger is not None]
+        if not (self.respect_printed and printed and self._chord_fingerings(group, respect_printed=False)):
+            return "wider than the hand can span"
+        named = " ".join(str(f) for f in printed)
+        repeated = next((f for f in printed if printed.count(f) > 1), None)
+        if repeated is not None:
+            return f"the printed fingers {named} put finger {repeated} on two keys"
+        rising = printed if self.hand is Hand.RIGHT else printed[::-1]
+        if rising != sorted(rising):
+            return f"the printed fingers {named} are not in pitch order"
+        return f"the printed fingers {named} span more than the hand can"
+
     def read_path(self, node) -> tuple[dict, dict]:
         """Fingers by touch index and each touch's share of the cost, from a goal node."""
         chain = []
@@ -158,12 +174,14 @@ class FingeringProblem:
         """The finger assignments the search tries for onset group ``k``."""
         return self._actions[k]
 
-    def _chord_fingerings(self, group: tuple[Touch, ...]) -> list[tuple[int, ...]]:
-        """Finger assignments of a group in pitch order that the hand can span flat."""
+    def _chord_fingerings(self, group: tuple[Touch, ...], respect_printed: bool | None = None) -> list[tuple[int, ...]]:
+        """Finger assignments of a group in pitch order that the hand can span flat (and that keep
+        its printed fingers, if ``respect_printed``, by default the problem's choice)."""
+        respect_printed = self.respect_printed if respect_printed is None else respect_printed
         options = []
         for chosen in combinations(range(1, 6), len(group)):
             fingers = chosen if self.hand is Hand.RIGHT else tuple(reversed(chosen))
-            if self.respect_printed and any(t.finger is not None and t.finger != f for t, f in zip(group, fingers)):
+            if respect_printed and any(t.finger is not None and t.finger != f for t, f in zip(group, fingers)):
                 continue
             if not self._spannable(group, fingers):
                 continue

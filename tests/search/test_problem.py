@@ -268,6 +268,32 @@ def test_a_chord_wider_than_the_hand_is_fingered_for_a_large_hand():
     assert [fingers[:2] for fingers, _ in result.alternatives] == [(1, 5)]  # alternatives carry it too
 
 
+def printed_chord(fingers, pitches=(57, 62, 66), hand=Hand.RIGHT):
+    """A chord with a printed finger on every note (``fingers`` in pitch order), then a single note."""
+    chord = [Touch(0, p, 0.0, 0.5, 0.6, 0.5, hand, finger=f) for p, f in zip(pitches, fingers)]
+    return check_touches(chord + [Touch(0, 64, 0.5, 1.0, 0.6, 0.5, hand)])
+
+
+@pytest.mark.parametrize("printed, how, why", [
+    ((1, 5, 4), "kept as printed", "the printed fingers 1 5 4 are not in pitch order"),
+    ((1, 1, 2), "kept as printed", "the printed fingers 1 1 2 put finger 1 on two keys"),
+    ((2, 3, 4), "fingered for a large hand", "the printed fingers 2 3 4 span more than the hand can"),
+])
+def test_printed_fingers_the_model_cannot_play_are_kept_and_named(printed, how, why):
+    # A3 D4 F#4: the medium hand spans it (1 2 5, say), but not with every printed fingering; the
+    # editor's fingers stay, and the warning says which ones and why, not that the chord is too wide
+    result = find_hand_fingering(printed_chord(printed), Hand.RIGHT, MODEL, DEFAULT_PARAMS)
+    assert result.fingers[:3] == printed and result.fingers[3] in range(1, 6)
+    assert result.warnings == (f"0.000 s: A3-D4-F#4 {how}: {why}",)
+
+
+def test_a_chord_wider_than_the_hand_with_printed_fingers_on_some_notes_only_stays_unfingered():
+    touches = printed_chord((None, 1, None), pitches=(48, 60, 72))  # nothing below the thumb
+    result = find_hand_fingering(touches, Hand.RIGHT, MODEL, DEFAULT_PARAMS)
+    assert result.fingers[:3] == (None, None, None)
+    assert result.warnings == ("0.000 s: C3-C4-C5 left unfingered: wider than the hand can span",)
+
+
 @pytest.mark.parametrize("pitches, right, left", [
     ([48, 72], (1, 5), (5, 1)),
     ([60, 64, 67], (1, 3, 5), (5, 3, 1)),
