@@ -20,11 +20,14 @@ from ._common import model_options, show_progress, user_errors, warnings_to_stde
 @click.option("--scheduler", default=None, metavar="ADDRESS",
               help="Run on a Dask distributed cluster (needs the 'cluster' extra).")
 @model_options
+@click.option("--ignore-existing", is_flag=True, help="Ignore fingers printed in the scores instead of keeping them.")
 @click.option("--quiet", "-q", is_flag=True, help="Print neither warnings nor the progress bar.")
-def batch(folder, out_folder, jobs, pattern, scheduler, hand_size, params_file, quiet):
+def batch(folder, out_folder, jobs, pattern, scheduler, hand_size, params_file, ignore_existing, quiet):
     """Finger every score (MusicXML, MIDI, PIG) under FOLDER into OUTPUT.
 
-    A bad file is reported and skipped; the exit status is 1 if any failed.
+    Fingers printed in a score (in a PIG file, the annotator's) are kept
+    unless --ignore-existing.  A bad file is reported and skipped; the exit
+    status is 1 if any failed.
 
     \b
     Example:
@@ -38,7 +41,8 @@ def batch(folder, out_folder, jobs, pattern, scheduler, hand_size, params_file, 
         plan = plan_batch(folder, out_folder, pattern)
         out_folder.mkdir(parents=True, exist_ok=True)
         items = []
-        stream = run_batch(plan, jobs=jobs, scheduler=scheduler, options={"hand_size": hand_size, "params": params})
+        options = {"hand_size": hand_size, "params": params, "respect_printed": not ignore_existing}
+        stream = run_batch(plan, jobs=jobs, scheduler=scheduler, options=options)
         # progress goes to stderr, and only to a terminal: stdout holds the table alone
         shown = show_progress() and not quiet
         with click.progressbar(stream, length=len(plan), label="Fingering", show_pos=True,

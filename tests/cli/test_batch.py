@@ -129,6 +129,23 @@ def test_pattern_selects_by_file_name(scores, tmp_path):
     assert result.stderr == ""
 
 
+def test_printed_fingers_are_kept_unless_ignored(tmp_path):
+    folder = tmp_path / "printed"
+    folder.mkdir()
+    shutil.copy(ROOT / "fixtures" / "printed_fingering.musicxml", folder / "printed.musicxml")
+    printed = fingers_of(folder)["printed.musicxml"]
+    outputs = {}
+    for label, extra in (("kept", ()), ("ignored", ("--ignore-existing",))):
+        result = run_batch(folder, tmp_path / label, "--jobs", "1", *extra)
+        assert result.exit_code == 0, (result.stdout, result.stderr)
+        outputs[label] = fingers_of(tmp_path / label)["printed.musicxml"]
+    for hand, fingers in enumerate(printed):
+        marked = [i for i, f in enumerate(fingers) if f is not None]
+        assert [outputs["kept"][hand][i] for i in marked] == [fingers[i] for i in marked]
+    # the printed fingering of this fixture is far from the model's best: the free search moves some of it
+    assert outputs["ignored"] != outputs["kept"]
+
+
 def test_two_jobs_give_the_same_fingers_as_one(scores, local_run, tmp_path):
     _, one = local_run
     result = run_batch(scores, tmp_path / "two", "--jobs", "2")
