@@ -196,10 +196,13 @@ class PassageEvaluator:
         ``params`` with a looser ``pose_ftol``, whose poses (the process's shared
         cache of them) were solved first: a shape solved there is solved here by
         continuing those Powell runs, which gives the same poses for fewer evaluations.
+    keep_runs : bool
+        Keep the end states of the Powell runs with the poses in the cache, for an
+        evaluator given these parameters as its ``looser`` to continue (1-3 kB a pose).
     """
 
     def __init__(self, touches, hand: Hand, model: HandModel, params: ModelParams, cache: PoseCache | None = None,
-                 looser: ModelParams | None = None):
+                 looser: ModelParams | None = None, keep_runs: bool = False):
         self.hand = hand
         self.mirrored = hand is Hand.LEFT
         self.params = params
@@ -209,6 +212,7 @@ class PassageEvaluator:
         self.groups: list[tuple[Touch, ...]] = group_members(touches)
         self.onsets = [group[0].start for group in self.groups]
         self.cache = shared_pose_cache(model, params) if cache is None else cache
+        self.keep_runs = keep_runs
         self.looser_cache = None
         if looser is not None:
             if looser.pose_ftol < params.pose_ftol or replace(looser, pose_ftol=params.pose_ftol) != params:
@@ -240,7 +244,8 @@ class PassageEvaluator:
         if solution is None:
             earlier = self.looser_cache.get(config.shape) if self.looser_cache is not None else None
             solution = self.solver.solve(config.shape_targets, config.nonidle, config.touching, config.hard,
-                                         resume=earlier.runs if earlier is not None else None)
+                                         resume=earlier.runs if earlier is not None else None,
+                                         keep_runs=self.keep_runs)
             self.cache.put(config.shape, solution)
             self.solves += 1
         return solution

@@ -56,7 +56,7 @@ class PoseSolution:
     runs : dict
         The end state of every Powell run the solve made, by its start (the bytes of
         the free unknowns there): what a solve of the same shape to a tighter
-        tolerance continues (:meth:`PoseSolver.solve`).
+        tolerance continues (:meth:`PoseSolver.solve`).  Empty unless asked for.
     """
 
     wrist: np.ndarray
@@ -197,7 +197,7 @@ class PoseSolver:
         )
 
     def solve(self, targets, nonidle, touching, hard, start=None, start_postures=None, anchor_rate=0.0,
-              resume: dict | None = None) -> PoseSolution:
+              resume: dict | None = None, keep_runs: bool = False) -> PoseSolution:
         """Minimise G for fingertip ``targets`` (5, 3) of the ``nonidle`` digits.
 
         ``touching`` marks digits in a touch state (push, sound-generate, pull),
@@ -221,7 +221,8 @@ class PoseSolver:
         ``resume`` is the :attr:`PoseSolution.runs` of a solve of the same targets and
         masks with the same model and parameters but a looser ``pose_ftol``: each of
         its runs that this solve makes again is continued from where it stopped, which
-        gives exactly the pose a solve from scratch gives, for fewer evaluations.
+        gives exactly the pose a solve from scratch gives, for fewer evaluations.  The
+        solution carries its own runs only with ``keep_runs`` (1-3 kB).
         """
         targets = np.ascontiguousarray(targets, dtype=float)
         nonidle = np.asarray(nonidle, dtype=np.bool_)
@@ -230,9 +231,9 @@ class PoseSolver:
         runs = {}
         if start is not None:
             start = np.array(start, dtype=float)
-            solution = self._solve_from(start, targets, nonidle, touching, hard, start_postures, start[:6],
-                                        anchor_rate, resume, runs)
-            return replace(solution, runs=runs)
+            best = self._solve_from(start, targets, nonidle, touching, hard, start_postures, start[:6],
+                                    anchor_rate, resume, runs)
+            return replace(best, runs=runs) if keep_runs else best
         tolerance = self.params.reach_tolerance
         guess = self.start_guess(targets, nonidle)
         best = self._solve_from(guess, targets, nonidle, touching, hard, None, resume=resume, runs=runs)
@@ -253,7 +254,7 @@ class PoseSolver:
             candidate = self._solve_from(turned, targets, nonidle, touching, hard, None, resume=resume, runs=runs)
             if (candidate.residual, candidate.cost) < (best.residual, best.cost):
                 best = candidate
-        return replace(best, runs=runs)
+        return replace(best, runs=runs) if keep_runs else best
 
     def reduced_problem(self, full, targets, nonidle, touching, hard, start_postures=None, anchor=None,
                         anchor_rate=0.0):

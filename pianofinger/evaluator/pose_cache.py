@@ -14,9 +14,10 @@ from pianofinger.evaluator.params import ModelParams
 from pianofinger.evaluator.pose import PoseSolution
 from pianofinger.hand import HandModel
 
-#: Most solutions one cache keeps: about 3-4 kB each with the end states of their Powell runs
-#: (pickled, on a search of k545), so about 400 MB at the limit, and twice that for the two a
-#: process keeps (:data:`SHARED_CACHES`); a search of Maple Leaf Rag fills about 6,000.
+#: Most solutions one cache keeps: about 3 kB each (measured on a search of k545; the search's
+#: keep the end states of their Powell runs too, 1-3 kB more), so a few hundred MB at the limit,
+#: for each of the two a process keeps (:data:`SHARED_CACHES`); a search of Maple Leaf Rag fills
+#: about 6,000.
 DEFAULT_LIMIT = 100_000
 
 

@@ -192,7 +192,8 @@ def find_hand_fingering(touches, hand: Hand, model: HandModel, params: ModelPara
         if not kept:
             fingers = _fallbacks(groups, skipped, warnings, hand, model, params, budget, respect_printed)
             return _hand_result(hand, touches, fingers, {}, 0.0, warnings, (), counts, work, began)
-        evaluator = PassageEvaluator(kept, hand, model, priced)
+        costed_again = priced is not params and exact_costs
+        evaluator = PassageEvaluator(kept, hand, model, priced, keep_runs=costed_again)
         problem = FingeringProblem(kept, hand, model, priced, heuristic_weight, respect_printed, evaluator)
         empty = problem.unplayable_groups()
         if empty:
@@ -231,7 +232,7 @@ def find_hand_fingering(touches, hand: Hand, model: HandModel, params: ModelPara
         found = [(*problem.read_path(node), node.cost) for node in nodes]
         work[0] += evaluator.solves
         work[1] += evaluator.lookups
-        if priced is not params and exact_costs:
+        if costed_again:
             found = _costed_again(found, kept, hand, model, params, priced, work)
         fingers, shares, cost = found[0]
         outside = _fallbacks(groups, skipped, warnings, hand, model, params, budget, respect_printed)

@@ -18,6 +18,7 @@ from pianofinger.evaluator import (
     evaluate_fingering,
     fingers_from_groups,
 )
+from pianofinger.evaluator import pose as pose_module
 from pianofinger.evaluator.pose_cache import reset_shared_pose_cache
 from pianofinger.hand import flat_span, hand_model
 from pianofinger.touches import Hand, Touch, check_touches
@@ -193,19 +194,32 @@ def test_evaluation_does_not_depend_on_what_ran_before():
     assert evaluate_fingering(touches, [1, 2, 3, 5]).cost == before
 
 
-def test_continuing_the_poses_of_a_looser_tolerance_changes_nothing():
+def test_continuing_the_poses_of_a_looser_tolerance_changes_nothing(monkeypatch):
     # costing a fingering whose poses a looser solve (the search's) began gives the costs of a
-    # solve from scratch
+    # solve from scratch, with fewer Powell runs begun
     touches = line(C_MAJOR + C_MAJOR[-2::-1])
     fs = fingers("123123454321321")
     looser = dataclasses.replace(DEFAULT_PARAMS, pose_ftol=1e-2)
+    begun = []
+    start = pose_module.powell_start
+    monkeypatch.setattr(pose_module, "powell_start", lambda *args: begun.append(1) or start(*args))
+
+    def evaluation(**options):
+        begun.clear()
+        found = evaluate_fingering(touches, fs, **options)
+        return found, len(begun)
+
     reset_shared_pose_cache()
-    evaluate_fingering(touches, fs, params=looser)
-    continued = evaluate_fingering(touches, fs, looser=looser)
-    assert continued.solves > 0
+    evaluator = PassageEvaluator(touches, Hand.RIGHT, hand_model("M"), looser, keep_runs=True)
+    state = evaluator.start()
+    for finger in fs:
+        state = evaluator.extend(state, (finger,)).state
+    continued, continued_begun = evaluation(looser=looser)
     reset_shared_pose_cache()
-    fresh = evaluate_fingering(touches, fs)
+    fresh, fresh_begun = evaluation()
     assert (continued.cost, continued.terms, continued.shares) == (fresh.cost, fresh.terms, fresh.shares)
+    assert continued.solves == fresh.solves > 0
+    assert continued_begun < fresh_begun
 
 
 @pytest.mark.parametrize("change", [{"tip_speed": 0.5}, {"pose_ftol": 1e-4}])

@@ -95,12 +95,13 @@ def test_a_solve_continuing_a_looser_one_gives_the_same_pose():
     looser = PoseSolver(hand_model("M"), replace(DEFAULT_PARAMS, pose_ftol=1e-2))
     with_extra_starts = 0
     for c in configs:
-        rough = looser.solve(c.shape_targets, c.nonidle, c.touching, c.hard)
-        continued = solver.solve(c.shape_targets, c.nonidle, c.touching, c.hard, resume=rough.runs)
-        fresh = solver.solve(c.shape_targets, c.nonidle, c.touching, c.hard)
+        rough = looser.solve(c.shape_targets, c.nonidle, c.touching, c.hard, keep_runs=True)
+        continued = solver.solve(c.shape_targets, c.nonidle, c.touching, c.hard, resume=rough.runs, keep_runs=True)
+        fresh = solver.solve(c.shape_targets, c.nonidle, c.touching, c.hard, keep_runs=True)
         np.testing.assert_array_equal(continued.variables, fresh.variables)
         np.testing.assert_array_equal(continued.terms, fresh.terms)
         assert (continued.cost, continued.evaluations) == (fresh.cost, fresh.evaluations)
         assert set(continued.runs) == set(fresh.runs) and set(rough.runs) & set(continued.runs)
+        assert solver.solve(c.shape_targets, c.nonidle, c.touching, c.hard).runs == {}  # kept only when asked
         with_extra_starts += len(rough.runs) > 1
     assert with_extra_starts >= 1  # some solve tried more than the level start
