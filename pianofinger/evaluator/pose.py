@@ -77,6 +77,10 @@ class PoseSolution:
 FITTED_TURNS = (1.0, 0.5)
 #: Azimuths (rad) of the extra starts tried when a relaxed level hand cannot reach the targets.
 RESTART_AZIMUTHS = (-0.35, 0.35, -0.6, 0.6)
+#: A fingertip that must be on its key and stays farther off it than this (m) has the extra
+#: starts tried, even within ``reach_tolerance``: 0.01 mm costs 1 a second in the reach term
+#: and 0.4 mm 1,600 (where Powell stops against the limits of a stretched hand).
+RETRY_RESIDUAL = 1e-5
 #: Fastest the wrist moves between animation frames: m/s for x, y, z and rad/s for the
 #: angles (0.6 m/s and 6 rad/s: 10 mm and 5.7 deg a frame at 60 fps; a pianist's hand
 #: jumps an octave, 16 cm, in about 0.25 s).
@@ -216,7 +220,8 @@ class PoseSolver:
         in a local minimum turned too far).  If the keys are not all reached,
         the solve is repeated from the hand placed by the fingers on them,
         level and turned by each of :data:`RESTART_AZIMUTHS`, and the best
-        result kept.
+        result kept (the cheapest of those that reach the keys; if none does, the nearest);
+        so also when a key is reached only just, off by more than :data:`RETRY_RESIDUAL`.
 
         ``resume`` is the :attr:`PoseSolution.runs` of a solve of the same targets and
         masks with the same model and parameters but a looser ``pose_ftol``: each of
@@ -244,15 +249,15 @@ class PoseSolver:
                                              touching, hard, None, resume=resume, runs=runs)
                 if candidate.residual <= tolerance and candidate.cost < best.cost:
                     best = candidate
-        # if the keys are not reached, place the hand by the fingers that must be on them
-        # (flying fingers may be far away), level and then turned
+        # if the keys are not reached (or only just), place the hand by the fingers that must be on
+        # them (flying fingers may be far away), level and then turned
         anchored = hard if hard.any() else nonidle
         for azimuth in (0.0,) + RESTART_AZIMUTHS:
-            if best.residual <= tolerance:
+            if best.residual <= RETRY_RESIDUAL:
                 break
             turned = self.start_guess(targets, anchored, azimuth)
             candidate = self._solve_from(turned, targets, nonidle, touching, hard, None, resume=resume, runs=runs)
-            if (candidate.residual, candidate.cost) < (best.residual, best.cost):
+            if _better(candidate, best, tolerance):
                 best = candidate
         return replace(best, runs=runs) if keep_runs else best
 
@@ -309,3 +314,11 @@ class PoseSolver:
             evaluations=int(nfev),
             variables=z,
         )
+
+
+def _better(candidate: PoseSolution, best: PoseSolution, tolerance: float) -> bool:
+    """Whether ``candidate`` beats ``best``: reaching the keys (within ``tolerance``, m) beats
+    missing them; of two that reach them the cheaper wins, of two that miss the nearer."""
+    def rank(solution):
+        return (0, solution.cost) if solution.residual <= tolerance else (1, solution.residual)
+    return rank(candidate) < rank(best)

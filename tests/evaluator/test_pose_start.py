@@ -9,7 +9,7 @@ import numpy as np
 from pianofinger.evaluator.objective import pose_terms
 from pianofinger.evaluator.params import DEFAULT_PARAMS
 from pianofinger.evaluator.passage import PassageEvaluator, PendingStep, configuration_at
-from pianofinger.evaluator.pose import PoseSolver
+from pianofinger.evaluator.pose import RETRY_RESIDUAL, PoseSolver
 from pianofinger.hand import hand_model
 from pianofinger.touches import Hand, Touch, check_touches
 
@@ -105,3 +105,21 @@ def test_a_solve_continuing_a_looser_one_gives_the_same_pose():
         assert solver.solve(c.shape_targets, c.nonidle, c.touching, c.hard).runs == {}  # kept only when asked
         with_extra_starts += len(rough.runs) > 1
     assert with_extra_starts >= 1  # some solve tried more than the level start
+
+
+def test_keys_reached_only_just_are_solved_again_from_the_other_starts():
+    # F#4 A#4 F#5 with 1 2 5, a common chord: from the level start Powell stops against the limits
+    # of the stretched hand with its fingertips 0.2-0.4 mm off their keys, within the tolerance
+    # but at about 1,600 a second in the reach term; a start turned away finds them exactly
+    touches = check_touches([Touch(0, p, 0.0, 0.4, 0.6, 1.0, Hand.RIGHT) for p in (66, 70, 78)])
+    evaluator = PassageEvaluator(touches, Hand.RIGHT, hand_model("M"), DEFAULT_PARAMS)
+    step = evaluator.extend(evaluator.start(), (1, 2, 5))
+    held = configuration_at(evaluator.finish(step.state).samples[0][0], step.plans)
+    solver = evaluator.solver
+    level = solver.solve(held.shape_targets, held.nonidle, held.touching, held.hard,
+                         start=solver.start_guess(held.shape_targets, held.hard))
+    assert RETRY_RESIDUAL < level.residual <= DEFAULT_PARAMS.reach_tolerance
+    assert solver.cost_rate(level) > 1000
+    solved = solver.solve(held.shape_targets, held.nonidle, held.touching, held.hard)
+    assert solved.residual <= RETRY_RESIDUAL
+    assert solver.cost_rate(solved) < 10
