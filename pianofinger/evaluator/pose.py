@@ -78,9 +78,10 @@ FITTED_TURNS = (1.0, 0.5)
 #: Azimuths (rad) of the extra starts tried when a relaxed level hand cannot reach the targets.
 RESTART_AZIMUTHS = (-0.35, 0.35, -0.6, 0.6)
 #: A fingertip that must be on its key and stays farther off it than this (m) has the extra
-#: starts tried, even within ``reach_tolerance``: 0.01 mm costs 1 a second in the reach term
-#: and 0.4 mm 1,600 (where Powell stops against the limits of a stretched hand).
-RETRY_RESIDUAL = 1e-5
+#: starts tried, even within ``reach_tolerance``: 0.1 mm costs 100 a second in the reach term
+#: and 0.4 mm 1,600 (where Powell stops against the limits of a stretched hand).  Closer
+#: misses are common in wide chords and the other starts seldom do better there.
+RETRY_RESIDUAL = 1e-4
 #: Fastest the wrist moves between animation frames: m/s for x, y, z and rad/s for the
 #: angles (0.6 m/s and 6 rad/s: 10 mm and 5.7 deg a frame at 60 fps; a pianist's hand
 #: jumps an octave, 16 cm, in about 0.25 s).
