@@ -127,9 +127,9 @@ def _kernels_on_disk() -> bool:
 
 
 def _kernels_compiled() -> bool:
-    from pianofinger.evaluator.powell import minimize_powell
+    from pianofinger.evaluator.powell import powell_continue  # what a pose solve runs
 
-    return bool(minimize_powell.signatures)
+    return bool(powell_continue.signatures)
 
 
 class Progress:

@@ -258,9 +258,10 @@ def compiled_on_disk() -> bool:
 
     If not, the first pose solve of the process compiles it and every kernel it
     calls, which takes tens of seconds (once after an install).  Reads numba's
-    cache index; if numba keeps it where this cannot tell, assumes compiled.
+    cache index of :func:`powell_continue`, which every solve runs; if numba keeps
+    it where this cannot tell, assumes compiled.
     """
     try:
-        return os.path.exists(minimize_powell._cache._cache_file._index_path)
+        return os.path.exists(powell_continue._cache._cache_file._index_path)
     except AttributeError:
         return True
