@@ -59,7 +59,7 @@ class FingeringProblem:
         self.weight = heuristic_weight
         self.respect_printed = respect_printed
         self._left = [sum(len(g) for g in self.groups[k:]) for k in range(len(self.groups) + 1)]
-        self._actions = [self._chord_fingerings(group) for group in self.groups]
+        self._actions = [self._chord_fingerings(group, respect_printed) for group in self.groups]
         self._prices_ahead: PricesAhead | None = None  # built when the search first asks
         self._reasons: dict[int, str] = {}
 
@@ -174,10 +174,9 @@ class FingeringProblem:
         """The finger assignments the search tries for onset group ``k``."""
         return self._actions[k]
 
-    def _chord_fingerings(self, group: tuple[Touch, ...], respect_printed: bool | None = None) -> list[tuple[int, ...]]:
+    def _chord_fingerings(self, group: tuple[Touch, ...], respect_printed: bool) -> list[tuple[int, ...]]:
         """Finger assignments of a group in pitch order that the hand can span flat (and that keep
-        its printed fingers, if ``respect_printed``, by default the problem's choice)."""
-        respect_printed = self.respect_printed if respect_printed is None else respect_printed
+        its printed fingers, if ``respect_printed``)."""
         options = []
         for chosen in combinations(range(1, 6), len(group)):
             fingers = chosen if self.hand is Hand.RIGHT else tuple(reversed(chosen))
