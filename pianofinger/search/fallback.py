@@ -10,8 +10,9 @@ cannot); if neither can play it, the fingers spread over the chord by pitch
 whose every note has a printed finger that no spread by pitch can keep (a
 thumb on two keys, fingers crossed within a chord) keeps the printed fingers:
 the editor knows a hand that the model's does not.  Six or more notes at once
-in one hand stay unfingered (no hand plays them), and so does a group whose
-printed fingers, on some of its notes, no spread by pitch can keep.
+in one hand stay unfingered (no hand plays them) unless every one has a printed
+finger, which it keeps; so does a group whose printed fingers, on some of its
+notes, no spread by pitch can keep.
 """
 
 from __future__ import annotations
@@ -42,9 +43,9 @@ def fallback_fingers(group, hand: Hand, model: HandModel, params: ModelParams, b
                      respect_printed: bool) -> tuple[tuple[int, ...], str] | None:
     """Fingers for the touches of ``group`` (low to high pitch) and how they were chosen
     (:data:`ON_ITS_OWN`, :data:`FOR_A_LARGE_HAND`, :data:`BY_PITCH`), or the printed fingers
-    (:data:`AS_PRINTED`) when every note has one and nothing else keeps them; None when
-    neither: more than five notes, or printed fingers on some notes that no spread by pitch
-    keeps (the score's fingers stay)."""
+    (:data:`AS_PRINTED`) when every note has one and nothing else keeps them (also for more
+    than five notes); None when neither: more than five notes not all printed, or printed
+    fingers on some notes that no spread by pitch keeps (the score's fingers stay)."""
     printed = tuple(t.finger if respect_printed else None for t in group)
     as_printed = (printed, AS_PRINTED) if all(f is not None for f in printed) else None
     if len(group) > 5:
